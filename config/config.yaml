@@ -1,0 +1,115 @@
+# piezofgm: the paper case of Xu, Li & Guo (2018). Every key is documented in
+# config/README.md and checked against workflow/schemas/config.schema.yaml.
+# SI units throughout unless a key says otherwise.
+
+beam:
+  length: 20.0          # m
+  width: 0.8            # m
+  thickness: 0.4        # m, host FGM layer
+  boundary: clamped-free        # clamped-free | clamped-clamped | simply-supported
+  theory: tsdt                  # tsdt | fsdt | ebt
+  modulus: plane_stress         # plane_stress: E/(1-nu^2) | uniaxial: E
+  shear_correction: 0.8333333333  # fsdt only
+  rotary_inertia: true          # ebt only: keep the rotary inertia of the cross-section
+  elements: 8
+  top:    {E: 151.0e9, rho: 3000.0, nu: 0.3}   # z = +h/2 ("Zirconia")
+  bottom: {E: 70.0e9,  rho: 2707.0, nu: 0.3}   # z = -h/2 ("Alumina", aluminium's values)
+
+piezo:
+  enabled: true
+  thickness: 0.01       # m, each layer; actuator on top, sensor at the bottom
+  E: 2.0e9              # Pa
+  nu: 0.3
+  rho: 1800.0           # kg/m^3
+  e31: 0.0464           # C/m^2
+  eps33: 1.0626e-10     # F/m, permittivity in the constitutive law
+  sensor_permittivity: 1.0626e-10  # F/m, sets the sensor capacitance (the paper also lists 1.5e-8)
+
+damping:
+  method: modal_ratios  # modal_ratios: a, b from target ratios | coefficients: a, b given
+  ratios: [0.01, 0.01]  # target damping ratios at the two modes below
+  modes: [1, 2]         # 1-based flexural mode numbers
+  a: 0.0                # s, stiffness coefficient (C = a K + b M), method: coefficients
+  b: 0.0                # 1/s, mass coefficient, method: coefficients
+
+loads:
+  disturbance_position: 1.0   # x/L of the transverse point force f(t)
+  output_position: 1.0        # x/L of the performance output y (deflection)
+  impulse: 1000.0             # N s, impulse of f(t) in time-domain simulations
+
+modal:
+  n_values: [0.0, 0.5, 2.0, 3.0, 5.0, 50.0, 300.0, 10000.0]  # n with a modal artifact
+  shape_points: 201           # samples along x of the stored mode shapes
+
+table1:
+  n_values: [0.0, 0.5, 5.0, 50.0, 10000.0]   # the paper's columns (last: metal-dominated)
+  modes: 3
+  tolerance_pct: 0.3
+
+sweep:                        # Fig. 2: frequencies against n
+  n_min: 0.01
+  n_max: 1000.0
+  points: 41                  # log-spaced, plus n = 0
+
+simulation:
+  t_end: 100.0                # s
+  dt: 0.01                    # s
+  w_min: 0.1                  # rad/s, frequency-response grid
+  w_max: 1000.0               # rad/s
+  w_points: 2000
+  settling_band: 0.02         # settling time: last time |y| exceeds band * peak |y|
+
+reduction:
+  modes: 2                    # modes kept in the reduced model
+  uncertainty:
+    frequency: 0.01           # relative range of omega_i (|delta| <= 1)
+    damping: 0.01             # relative range of zeta_i
+    form: exact               # exact (repeated delta for omega^2) | first_order (paper Eq. 26)
+  error_bound:
+    margin: 1.2               # e(s) must exceed margin x |G_full - G_red| on the grid
+    grid_points: 4000
+    paper: {gain: 1.0e-8, omega: 115.0, zeta: 1.0}   # Eq. (46), for comparison
+
+control:
+  n_values: [2.0, 3.0, 5.0, 50.0, 300.0]   # n with a controller design
+  n_reference: 2.0            # n of Figs. 5-7, 9, 11, 12
+  effort_weight: 1.0e-6       # m/V, weight of the actuator voltage in z (regularises D12)
+  noise_weight: 1.0e-3        # V, sensor-noise channel (regularises D21)
+  backoff: 1.02               # re-solve at this factor above the optimal level
+  tolerance: 0.02             # verified norm must be <= (1 + tolerance) x level
+  robust:
+    multiplier: scalar        # scalar (paper, one beta) | per_block (one scaling per block)
+    beta_points: 25           # 1-D search of beta (log grid then golden section)
+    samples: 200              # random uncertainty samples in the a-posteriori check
+
+montecarlo:
+  samples: 1000
+  seed: 20180418
+  material:                   # relative spreads (1 sigma for normal, half-width for uniform)
+    distribution: normal      # normal | uniform
+    E_top: 0.05
+    E_bottom: 0.05
+    rho_top: 0.05
+    rho_bottom: 0.05
+    n: 0.05
+    piezo_E: 0.05
+    piezo_rho: 0.05
+    piezo_e31: 0.05
+  material_samples: 200       # FE re-runs per n for the material level
+
+lqr:
+  R: [1.0e-4, 1.0e-1]         # 1/V^2, the two input weights compared
+  Q: modal_energy             # modal_energy: diag(w_i^2, 1) per mode | identity
+  q_scale: 1.0
+  observer:
+    process_noise: 1.0        # N^2 s, tip-force intensity
+    sensor_noise: 1.0e-6      # V^2 s, sensor-noise intensity
+
+figures:
+  dpi: 150
+  formats: [png, pdf]
+  fig3_n: 2.0
+  fig4_n: [3.0, 5.0, 50.0, 300.0]
+  fig8_n: [2.0, 3.0, 5.0, 50.0, 300.0]
+  fig10_n: [2.0, 5.0, 50.0, 300.0]
+  style: default

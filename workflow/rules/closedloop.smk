@@ -1,0 +1,1 @@
+# rules of the closedloop stage (to be written)

@@ -1,0 +1,1 @@
+# rules of the figures_control stage (to be written)

@@ -1,0 +1,1 @@
+# rules of the figures_modal stage (to be written)

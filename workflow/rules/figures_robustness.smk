@@ -1,0 +1,1 @@
+# rules of the figures_robustness stage (to be written)

@@ -1,0 +1,1 @@
+# rules of the lqr stage (to be written)

@@ -1,0 +1,1 @@
+# rules of the materials stage (to be written)

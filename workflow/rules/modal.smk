@@ -1,0 +1,1 @@
+# rules of the modal stage (to be written)

@@ -1,0 +1,1 @@
+# rules of the montecarlo stage (to be written)

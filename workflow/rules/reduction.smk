@@ -1,0 +1,1 @@
+# rules of the reduction stage (to be written)

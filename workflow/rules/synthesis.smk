@@ -1,0 +1,1 @@
+# rules of the synthesis stage (to be written)

@@ -1,0 +1,1 @@
+# rules of the table1 stage (to be written)

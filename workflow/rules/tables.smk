@@ -1,0 +1,1 @@
+# rules of the tables stage (to be written)

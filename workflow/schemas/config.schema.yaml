@@ -1,0 +1,1 @@
+../../src/piezofgm/schema/config.schema.yaml

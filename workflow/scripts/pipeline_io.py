@@ -1,0 +1,240 @@
+"""Artifact writing shared by the workflow scripts.
+
+Every artifact the pipeline writes goes through this module, so that all of
+them carry the same provenance (config section used, package versions, git
+revision), every NetCDF variable has ``units`` and ``long_name``, and every
+file appears atomically (written to a temporary file beside the target, then
+renamed): an interrupted job never leaves a file that looks complete.
+
+No wall-clock time and no host name is ever written into an artifact, so a
+rebuilt artifact with the same content is byte-for-byte identical in its data.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import json
+import logging
+import os
+import subprocess
+import sys
+import tempfile
+from contextlib import contextmanager
+from importlib import metadata
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+PACKAGES = (
+    "piezofgm",
+    "numpy",
+    "scipy",
+    "cvxpy",
+    "clarabel",
+    "control",
+    "xarray",
+    "netCDF4",
+    "matplotlib",
+    "snakemake",
+)
+
+
+def _jsonable(obj: Any) -> Any:
+    """Convert params (Snakemake Namedlists, numpy scalars) to plain JSON types."""
+    if isinstance(obj, Mapping):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if hasattr(obj, "item") and callable(obj.item):
+        return obj.item()
+    if isinstance(obj, (str, int, float, bool)) or obj is None:
+        return obj
+    return str(obj)
+
+
+def params_dict(snakemake) -> dict:
+    """The job's ``params`` as a plain dict (positional params are dropped)."""
+    names = snakemake.params.keys()
+    return {k: _jsonable(getattr(snakemake.params, k)) for k in names}
+
+
+def config_json(config: Mapping) -> str:
+    """Canonical JSON text of a config section (sorted keys, no spaces)."""
+    return json.dumps(_jsonable(config), sort_keys=True, separators=(",", ":"))
+
+
+def config_digest(config: Mapping) -> str:
+    """First 16 hex digits of the SHA-256 of :func:`config_json`."""
+    return hashlib.sha256(config_json(config).encode()).hexdigest()[:16]
+
+
+def package_versions() -> dict[str, str]:
+    """Installed versions of the packages the results depend on."""
+    out = {}
+    for name in PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def git_revision() -> str:
+    """Git revision of the working directory, with ``-dirty`` if modified."""
+    try:
+        rev = subprocess.run(
+            ["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+        return rev + ("-dirty" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def provenance(config: Mapping, title: str, source: str) -> dict[str, str]:
+    """Global attributes of an artifact (CF-style plus provenance)."""
+    return {
+        "Conventions": "CF-1.10",
+        "title": title,
+        "institution": "piezofgm",
+        "source": source,
+        "references": "Xu, Li & Guo (2018), Smart Structures and Systems",
+        "config": config_json(config),
+        "config_digest": config_digest(config),
+        "package_versions": json.dumps(package_versions(), sort_keys=True),
+        "git_revision": git_revision(),
+    }
+
+
+@contextmanager
+def atomic_path(path: str | os.PathLike):
+    """Yield a temporary path beside ``path``; rename it to ``path`` on success."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def check_metadata(ds) -> None:
+    """Raise ValueError if a variable or coordinate lacks units or long_name."""
+    missing = [
+        f"{name}: {attr}"
+        for name, var in {**ds.data_vars, **ds.coords}.items()
+        for attr in ("units", "long_name")
+        if attr not in var.attrs
+    ]
+    if missing:
+        raise ValueError("artifact variables without metadata: " + ", ".join(missing))
+
+
+def write_netcdf(ds, path, *, config: Mapping, title: str, source: str) -> None:
+    """Write an xarray Dataset as NetCDF-4 with provenance, atomically.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Every data variable and coordinate must have ``units`` and ``long_name``.
+    path : path-like
+        Target file.
+    config : mapping
+        The config values the job used (stored as JSON with its digest).
+    title, source : str
+        CF ``title`` and ``source`` attributes (``source``: the stage).
+    """
+    check_metadata(ds)
+    ds = ds.copy()
+    ds.attrs.update(provenance(config, title, source))
+    with atomic_path(path) as tmp:
+        ds.to_netcdf(tmp, format="NETCDF4", engine="netcdf4")
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, float):
+        return format(v, ".6g")
+    if hasattr(v, "item"):
+        return _fmt(v.item())
+    return "" if v is None else str(v)
+
+
+def write_table(
+    rows: Sequence[Mapping[str, Any]],
+    csv_path,
+    md_path=None,
+    *,
+    config: Mapping,
+    title: str,
+    source: str,
+    columns: Iterable[str] | None = None,
+) -> None:
+    """Write a table as CSV (with a ``.provenance.json`` sidecar) and Markdown.
+
+    The CSV stays plain (one header row) so any tool reads it; its provenance
+    sits in ``<csv>.provenance.json``. The Markdown file, for people, carries
+    the title and provenance as a leading comment.
+    """
+    columns = list(columns) if columns is not None else list(rows[0].keys())
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(columns)
+    for r in rows:
+        writer.writerow([_fmt(r.get(c)) for c in columns])
+    prov = provenance(config, title, source)
+    with atomic_path(csv_path) as tmp:
+        tmp.write_text(buf.getvalue())
+    with atomic_path(str(csv_path) + ".provenance.json") as tmp:
+        tmp.write_text(json.dumps(prov, indent=2, sort_keys=True) + "\n")
+    if md_path is not None:
+        lines = [
+            f"<!-- {title}; source: {source}; config digest {prov['config_digest']}; "
+            f"git {prov['git_revision']} -->",
+            "",
+            f"**{title}**",
+            "",
+            "| " + " | ".join(columns) + " |",
+            "|" + "|".join("---" for _ in columns) + "|",
+        ]
+        lines += ["| " + " | ".join(_fmt(r.get(c)) for c in columns) + " |" for r in rows]
+        with atomic_path(md_path) as tmp:
+            tmp.write_text("\n".join(lines) + "\n")
+
+
+def save_figure(fig, paths: Iterable, *, dpi: int = 150) -> None:
+    """Save a matplotlib figure to each path (format from the suffix), atomically.
+
+    PNG and PDF metadata that would embed the creation time are removed, so
+    the same figure gives the same bytes.
+    """
+    for p in paths:
+        suffix = Path(p).suffix.lstrip(".")
+        meta = {"Software": None} if suffix == "png" else {"CreationDate": None, "Producer": None}
+        with atomic_path(p) as tmp:
+            fig.savefig(tmp, format=suffix, dpi=dpi, metadata=meta)
+
+
+def get_logger(snakemake) -> logging.Logger:
+    """A logger that writes to the job's first ``log`` file (and stderr)."""
+    logger = logging.getLogger("piezofgm.stage")
+    logger.setLevel(logging.INFO)
+    logger.handlers.clear()
+    fmt = logging.Formatter("%(levelname)s %(message)s")
+    if len(snakemake.log) > 0:
+        Path(snakemake.log[0]).parent.mkdir(parents=True, exist_ok=True)
+        fh = logging.FileHandler(snakemake.log[0], mode="w")
+        fh.setFormatter(fmt)
+        logger.addHandler(fh)
+    sh = logging.StreamHandler(sys.stderr)
+    sh.setFormatter(fmt)
+    logger.addHandler(sh)
+    return logger

@@ -4,8 +4,10 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 CORES  ?= 2
+# Config file(s) of the run to archive, as given to snakemake (first: config/config.yaml).
+CONFIG ?= config/config.yaml
 
-.PHONY: reproduce test install lint archive verify-archive clean
+.PHONY: reproduce test install lint archive verify-archive report bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -20,6 +22,31 @@ reproduce: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+# Snakemake's linter and the formatter check (both also run in `make test`).
+lint: $(STAMP)
+	$(BIN)/snakemake --lint
+	$(BIN)/snakefmt --check Snakefile workflow/rules
+
+# The HTML report with every figure and table and its caption.
+report: $(STAMP)
+	$(BIN)/snakemake --cores $(CORES)
+	$(BIN)/snakemake --report results/report.html
+
+# results/archive/piezofgm-<config digest>.tar.gz: results (brought up to date
+# first), config, MANIFEST.sha256, provenance.json.
+archive: $(STAMP)
+	$(BIN)/snakemake --cores $(CORES) $(if $(filter-out config/config.yaml,$(CONFIG)),--configfile $(filter-out config/config.yaml,$(CONFIG)))
+	$(BIN)/python workflow/scripts/archive.py create --config $(CONFIG)
+
+# make verify-archive FILE=results/archive/piezofgm-<digest>.tar.gz
+verify-archive: $(STAMP)
+	@test -n "$(FILE)" || { echo "usage: make verify-archive FILE=results/archive/piezofgm-<digest>.tar.gz"; exit 2; }
+	$(BIN)/python workflow/scripts/archive.py verify $(FILE)
+
+# Timing of the full reproduction and of a no-op rerun (on demand, not in make test).
+bench: $(STAMP)
+	$(BIN)/python benchmarks/bench_pipeline.py
 
 clean:
 	rm -rf results .snakemake

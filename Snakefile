@@ -1,6 +1,10 @@
 # piezofgm: reproduction of Xu, Li & Guo (2018) as a Snakemake workflow.
 # `snakemake --cores 2` builds every table and figure under results/.
+import sys
+
 from snakemake.utils import min_version, validate
+
+from piezofgm.config import ConfigError, validate_config
 
 min_version("9.0")
 
@@ -8,7 +12,18 @@ min_version("9.0")
 configfile: "config/config.yaml"
 
 
+# The configuration is checked before any job runs: first the library's
+# checks (one message naming the key path, plus cross-key consistency), then
+# Snakemake's own validation against the same schema.
+try:
+    config.update(validate_config(config))
+except ConfigError as err:
+    sys.exit(f"Invalid configuration: {err}")
+
 validate(config, "workflow/schemas/config.schema.yaml")
+
+
+report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"

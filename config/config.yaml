@@ -12,18 +12,19 @@ beam:
   shear_correction: 0.8333333333  # fsdt only
   rotary_inertia: true          # ebt only: keep the rotary inertia of the cross-section
   elements: 8
-  top:    {E: 151.0e9, rho: 3000.0, nu: 0.3}   # z = +h/2 ("Zirconia")
-  bottom: {E: 70.0e9,  rho: 2707.0, nu: 0.3}   # z = -h/2 ("Alumina", aluminium's values)
+  top:    {E: 151.0e+9, rho: 3000.0, nu: 0.3}   # z = +h/2 ("Zirconia")
+  bottom: {E: 70.0e+9,  rho: 2707.0, nu: 0.3}   # z = -h/2 ("Alumina", aluminium's values)
 
 piezo:
   enabled: true
   thickness: 0.01       # m, each layer; actuator on top, sensor at the bottom
-  E: 2.0e9              # Pa
+  E: 2.0e+9              # Pa
   nu: 0.3
   rho: 1800.0           # kg/m^3
   e31: 0.0464           # C/m^2
   eps33: 1.0626e-10     # F/m, permittivity in the constitutive law
   sensor_permittivity: 1.0626e-10  # F/m, sets the sensor capacitance (the paper also lists 1.5e-8)
+  sensor_stiffening: false       # condense the open-circuit sensor into K (the paper neglects it)
 
 damping:
   method: modal_ratios  # modal_ratios: a, b from target ratios | coefficients: a, b given
@@ -68,12 +69,14 @@ reduction:
   error_bound:
     margin: 1.2               # e(s) must exceed margin x |G_full - G_red| on the grid
     grid_points: 4000
+    grid_low: 0.01            # grid from grid_low x the first FE frequency ...
+    grid_high: 3.0            # ... to grid_high x the highest FE frequency
     paper: {gain: 1.0e-8, omega: 115.0, zeta: 1.0}   # Eq. (46), for comparison
 
 control:
   n_values: [2.0, 3.0, 5.0, 50.0, 300.0]   # n with a controller design
   n_reference: 2.0            # n of Figs. 5-7, 9, 11, 12
-  effort_weight: 1.0e-6       # m/V, weight of the actuator voltage in z (regularises D12)
+  effort_weight: 1.0e-7       # m/V, 1 V costs as 0.1 um of tip deflection (regularises D12; chosen for >= 6 dB on mode 1 at n_reference)
   noise_weight: 1.0e-3        # V, sensor-noise channel (regularises D21)
   backoff: 1.02               # re-solve at this factor above the optimal level
   tolerance: 0.02             # verified norm must be <= (1 + tolerance) x level

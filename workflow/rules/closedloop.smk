@@ -1,1 +1,57 @@
-# rules of the closedloop stage (to be written)
+# Stage `closedloop` (one job per n of control.n_values): impulse and frequency
+# responses of the reduced and full models, open loop and with the nominal and
+# robust controllers; and the claims fragment of the control stages.
+
+
+rule closedloop:
+    input:
+        modal=f"{RESULTS}/modal/modal_n{{n}}.nc",
+        nominal=f"{RESULTS}/synthesis/nominal_n{{n}}.nc",
+        robust=f"{RESULTS}/synthesis/robust_n{{n}}.nc",
+    output:
+        f"{RESULTS}/closedloop/closedloop_n{{n}}.nc",
+    params:
+        t_end=config["simulation"]["t_end"],
+        dt=config["simulation"]["dt"],
+        w_min=config["simulation"]["w_min"],
+        w_max=config["simulation"]["w_max"],
+        w_points=config["simulation"]["w_points"],
+        settling_band=config["simulation"]["settling_band"],
+        impulse=config["loads"]["impulse"],
+        modes=config["reduction"]["modes"],
+        code=code_digest("metrics", "modal", "simulation", "statespace"),
+    log:
+        f"{RESULTS}/logs/closedloop/n{{n}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/closedloop/n{{n}}.tsv"
+    conda:
+        "../envs/piezofgm.yaml"
+    script:
+        "../scripts/closedloop.py"
+
+
+_CONTROL_N = [nstr(n) for n in config["control"]["n_values"]]
+
+
+rule control_claims:
+    input:
+        closedloop=expand(f"{RESULTS}/closedloop/closedloop_n{{n}}.nc", n=_CONTROL_N),
+        reduction=expand(f"{RESULTS}/reduction/reduction_n{{n}}.nc", n=_CONTROL_N),
+    output:
+        f"{RESULTS}/claims/control_claims.csv",
+    params:
+        n_values=config["control"]["n_values"],
+        n_reference=config["control"]["n_reference"],
+        code=code_digest("metrics"),
+    log:
+        f"{RESULTS}/logs/control_claims/control_claims.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/control_claims/control_claims.tsv"
+    conda:
+        "../envs/piezofgm.yaml"
+    script:
+        "../scripts/control_claims.py"
+
+
+FINAL_TARGETS.extend(expand(f"{RESULTS}/closedloop/closedloop_n{{n}}.nc", n=_CONTROL_N))
+FINAL_TARGETS.append(f"{RESULTS}/claims/control_claims.csv")

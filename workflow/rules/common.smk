@@ -1,4 +1,5 @@
-# Shared helpers of the rule files: artifact naming, code digests, targets.
+# Shared helpers of the stage files: artifact naming, code digests, targets,
+# report captions. Every stage file is included after this one.
 import hashlib
 from pathlib import Path
 
@@ -6,8 +7,10 @@ import piezofgm
 
 RESULTS = "results"
 PKG_DIR = Path(piezofgm.__file__).parent
+REPORT_DIR = "../report"  # relative to workflow/rules/, where captions are resolved
+CONDA_ENV = "../envs/piezofgm.yaml"  # relative to workflow/rules/
 
-# Every rule file appends the files `rule all` must build.
+# Every stage file appends the files the default target must build.
 FINAL_TARGETS = []
 
 
@@ -35,3 +38,32 @@ def code_digest(*modules):
             h.update(f.relative_to(PKG_DIR).as_posix().encode())
             h.update(f.read_bytes())
     return h.hexdigest()[:16]
+
+
+def report_item(path, caption, category, subcategory=None, labels=None):
+    """Flag an output for `snakemake --report` with its caption.
+
+    Parameters
+    ----------
+    path : str
+        The output file (a figure's PNG, a table's CSV).
+    caption : str
+        Name of the caption file workflow/report/<caption>.rst (e.g. "fig05"),
+        which says what the item shows and which config values drive it.
+    category, subcategory : str
+        Grouping in the report ("Modal analysis", "Control", "Robustness",
+        "Tables").
+    labels : dict, optional
+        Labels of the item in the report.
+    """
+    return report(
+        path,
+        caption=f"{REPORT_DIR}/{caption}.rst",
+        category=category,
+        subcategory=subcategory,
+        labels=labels,
+    )
+
+
+# Short name kept for the figure rules.
+report_fig = report_item

@@ -1,1 +1,42 @@
-# rules of the figures_control stage (to be written)
+# Figures of the control stages: 5 (nominal controller, reduced model), 6 (the
+# same controller on the full model), 7 (full/reduced model and e(s)) and 9
+# (robust controller, full model), all at n = control.n_reference.
+
+_NREF = nstr(config["control"]["n_reference"])
+_FIG_CONTROL = {
+    "fig05": f"{RESULTS}/closedloop/closedloop_n{_NREF}.nc",
+    "fig06": f"{RESULTS}/closedloop/closedloop_n{_NREF}.nc",
+    "fig07": f"{RESULTS}/reduction/reduction_n{_NREF}.nc",
+    "fig09": f"{RESULTS}/closedloop/closedloop_n{_NREF}.nc",
+}
+
+
+def _fig_outputs(fig):
+    return [f"{RESULTS}/figures/{fig}.{ext}" for ext in config["figures"]["formats"]]
+
+
+for _fig, _src in _FIG_CONTROL.items():
+
+    rule:
+        name:
+            f"figure_{_fig}"
+        input:
+            _src,
+        output:
+            _fig_outputs(_fig),
+        params:
+            figure=_fig,
+            n=config["control"]["n_reference"],
+            dpi=config["figures"]["dpi"],
+            style=config["figures"]["style"],
+            code=code_digest("plotting"),
+        log:
+            f"{RESULTS}/logs/figures/{_fig}.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/figures/{_fig}.tsv"
+        conda:
+            "../envs/piezofgm.yaml"
+        script:
+            "../scripts/figures_control.py"
+
+    FINAL_TARGETS.extend(_fig_outputs(_fig))

@@ -1,1 +1,27 @@
-# rules of the reduction stage (to be written)
+# Stage `reduction` (one job per n of control.n_values): full-order and reduced
+# modal models, the uncertain LFT model and the fitted truncation weight e(s).
+
+
+rule reduction:
+    input:
+        modal=f"{RESULTS}/modal/modal_n{{n}}.nc",
+    output:
+        f"{RESULTS}/reduction/reduction_n{{n}}.nc",
+    params:
+        modes=config["reduction"]["modes"],
+        uncertainty=config["reduction"]["uncertainty"],
+        error_bound=config["reduction"]["error_bound"],
+        code=code_digest("errorbound", "lft", "modal", "statespace", "simulation"),
+    log:
+        f"{RESULTS}/logs/reduction/n{{n}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/reduction/n{{n}}.tsv"
+    conda:
+        "../envs/piezofgm.yaml"
+    script:
+        "../scripts/reduction.py"
+
+
+FINAL_TARGETS.extend(
+    f"{RESULTS}/reduction/reduction_n{nstr(n)}.nc" for n in config["control"]["n_values"]
+)

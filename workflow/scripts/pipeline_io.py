@@ -117,6 +117,9 @@ def atomic_path(path: str | os.PathLike):
     """Yield a temporary path beside ``path``; rename it to ``path`` on success."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    # Leftovers of an earlier, killed attempt at the same target.
+    for stale in path.parent.glob(f".{path.name}.*.part"):
+        stale.unlink(missing_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
     os.close(fd)
     try:
@@ -139,6 +142,60 @@ def check_metadata(ds) -> None:
         raise ValueError("artifact variables without metadata: " + ", ".join(missing))
 
 
+# Keys (or dotted-key segments) that hold run times: they differ between two
+# runs of the same job, so they belong in the log and the benchmark file, not
+# in an artifact (a rebuilt artifact must have the same bytes).
+RUN_TIME_KEYS = frozenset(
+    {"times", "timing", "timings", "elapsed", "elapsed_s", "wall_time", "cpu_time",
+     "solve_time", "setup_time", "runtime", "run_time"}
+)
+
+
+def _is_run_time_key(key: str) -> bool:
+    return any(part.lower() in RUN_TIME_KEYS for part in str(key).split("."))
+
+
+def _drop_run_times(obj: Any, prefix: str, dropped: list[str]) -> Any:
+    if isinstance(obj, Mapping):
+        out = {}
+        for k, v in obj.items():
+            name = f"{prefix}.{k}" if prefix else str(k)
+            if _is_run_time_key(k):
+                dropped.append(name)
+            else:
+                out[k] = _drop_run_times(v, name, dropped)
+        return out
+    return obj
+
+
+def strip_run_times(attrs: Mapping[str, Any]) -> tuple[dict, list[str]]:
+    """Remove run-time entries from attributes (also inside JSON-valued ones).
+
+    Returns
+    -------
+    (dict, list of str)
+        The cleaned attributes and the dotted names of what was removed.
+    """
+    dropped: list[str] = []
+    out: dict = {}
+    for k, v in attrs.items():
+        if _is_run_time_key(k):
+            dropped.append(k)
+            continue
+        if isinstance(v, str) and v.startswith("{"):
+            try:
+                parsed = json.loads(v)
+            except ValueError:
+                parsed = None
+            if isinstance(parsed, dict):
+                n = len(dropped)
+                cleaned = _drop_run_times(parsed, k, dropped)
+                if len(dropped) > n:
+                    v = json.dumps(cleaned, sort_keys=True)
+        out[k] = v
+    return out, dropped
+
+
 def write_netcdf(ds, path, *, config: Mapping, title: str, source: str) -> None:
     """Write an xarray Dataset as NetCDF-4 with provenance, atomically.
 
@@ -155,6 +212,13 @@ def write_netcdf(ds, path, *, config: Mapping, title: str, source: str) -> None:
     """
     check_metadata(ds)
     ds = ds.copy()
+    ds.attrs, dropped = strip_run_times(ds.attrs)
+    if dropped:
+        logging.getLogger("piezofgm.stage").info(
+            "not stored in %s (run times vary between runs; see the benchmark file): %s",
+            Path(path).name,
+            ", ".join(dropped),
+        )
     ds.attrs.update(provenance(config, title, source))
     with atomic_path(path) as tmp:
         ds.to_netcdf(tmp, format="NETCDF4", engine="netcdf4")
@@ -237,4 +301,19 @@ def get_logger(snakemake) -> logging.Logger:
     sh = logging.StreamHandler(sys.stderr)
     sh.setFormatter(fmt)
     logger.addHandler(sh)
+
+    # An uncaught exception (a numerical failure, a bad input) ends up in the
+    # job's log with its traceback, so the log Snakemake points to explains it.
+    previous = sys.excepthook
+
+    def log_uncaught(exc_type, exc, tb):
+        if not issubclass(exc_type, KeyboardInterrupt):
+            logger.error("job failed: %s: %s", exc_type.__name__, exc, exc_info=(exc_type, exc, tb))
+            for h in logger.handlers:
+                if h is not sh:
+                    h.flush()
+            return  # the stderr handler has printed it already
+        previous(exc_type, exc, tb)
+
+    sys.excepthook = log_uncaught
     return logger

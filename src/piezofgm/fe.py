@@ -1,0 +1,432 @@
+"""Beam finite elements: Reddy third-order (TSDT), first-order (FSDT) and Euler-Bernoulli (EBT).
+
+All three theories are special cases of one displacement field (paper Eq. 2),
+
+.. math:: u(x, z, t) = u_0 + z\\,\\phi - c_1 z^3 (\\phi + w_0'), \\qquad w = w_0 ,
+
+* **TSDT**: ``c1 = 4/(3 h^2)`` (``h`` the host thickness), ``phi`` independent;
+  the shear strain ``gamma_xz = (1 - 3 c1 z^2)(phi + w0')`` vanishes at
+  ``z = +-h/2``; no shear correction factor.
+* **FSDT** (Timoshenko): ``c1 = 0``, ``phi`` independent, shear stiffness
+  ``k_s * int G dA``.
+* **EBT**: ``c1 = 0`` and ``phi = -w0'`` (no shear strain); optionally
+  without rotary inertia.
+
+Element. Two nodes; TSDT and FSDT carry ``{u0, w0, dw0/dx, phi}`` per node
+(``u0`` and ``phi`` linear, ``w0`` cubic Hermite); EBT carries
+``{u0, w0, dw0/dx}``. The strains are
+
+.. math:: \\varepsilon_{xx} = e_0 + z\\,k_1 + z^3 k_3, \\quad
+          e_0 = u_0',\\ k_1 = \\phi',\\ k_3 = -c_1(\\phi' + w_0''),
+
+and the element stiffness is
+
+.. math:: K_e = \\int_0^{l_e} \\Big( [e_0, k_1, k_3]\\, \\mathbf{D}\\, [e_0, k_1, k_3]^T
+          + A_s (\\phi + w_0')^2 \\Big) dx, \\quad
+          \\mathbf{D} = \\begin{bmatrix} A & B & E \\\\ B & D & F \\\\ E & F & H \\end{bmatrix},
+
+with ``A_s = As0 - 6 c1 As2 + 9 c1^2 As4`` (TSDT) or ``k_s As0`` (FSDT). The
+consistent mass matrix comes from the kinetic energy of the full field,
+``u = u0 + z phi + z^3 psi`` with ``psi = -c1 (phi + w0')``:
+
+.. math:: M_e = \\int_0^{l_e} \\Big( [u_0, \\phi, \\psi]\\, \\mathbf{I}\\, [u_0, \\phi, \\psi]^T
+          + I_0 w_0^2 \\Big) dx, \\quad
+          \\mathbf{I} = \\begin{bmatrix} I_0 & I_1 & I_3 \\\\ I_1 & I_2 & I_4 \\\\ I_3 & I_4 & I_6 \\end{bmatrix}.
+
+EBT without rotary inertia keeps only ``I0 (u0^2 + w0^2)``. The integrands
+along x are polynomials of degree <= 6 (the cubic ``w0`` squared), so the
+4-point Gauss-Legendre rule (exact to degree 7) integrates every term
+exactly.
+
+Boundary conditions: ``clamped-free`` (the end x = 0 held so that the
+whole displacement field vanishes there, see :func:`clamped_dof_names`: all
+four DOFs for TSDT, ``u0, w0, phi`` for FSDT, ``u0, w0, dw0/dx`` for EBT),
+``clamped-clamped`` (both ends held that way), ``simply-supported``
+(pinned-roller: ``w0 = 0`` at both ends, ``u0 = 0`` at x = 0 only, rotations
+free) and ``free-free`` (nothing held).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .materials import SectionProperties
+
+THEORIES = ("tsdt", "fsdt", "ebt")
+BOUNDARIES = ("clamped-free", "clamped-clamped", "simply-supported", "free-free")
+FIELDS = ("u0", "du0", "w", "dw", "d2w", "phi", "dphi")
+
+#: Gauss-Legendre points on [0, 1] (4 points: exact to degree 7).
+_GP, _GW = np.polynomial.legendre.leggauss(4)
+GAUSS_POINTS = 0.5 * (_GP + 1.0)
+GAUSS_WEIGHTS = 0.5 * _GW
+
+
+def _check_theory(theory: str) -> None:
+    if theory not in THEORIES:
+        raise ValueError(f"theory must be one of {THEORIES}, got {theory!r}")
+
+
+def dof_names(theory: str) -> tuple[str, ...]:
+    """Names of the nodal DOFs of ``theory`` in their order within a node."""
+    _check_theory(theory)
+    return ("u0", "w0", "dw0", "phi") if theory != "ebt" else ("u0", "w0", "dw0")
+
+
+def clamped_dof_names(theory: str) -> tuple[str, ...]:
+    """DOFs a clamped end holds: those making ``u(z)`` and ``w`` vanish for every z.
+
+    TSDT: ``u = u0 + z phi - c1 z^3 (phi + w0')`` vanishes for all z only if
+    ``u0 = phi = w0' = 0`` (with ``w0 = 0``): all four DOFs. FSDT:
+    ``u = u0 + z phi``; ``w0'`` is not part of the displacement field and stays
+    free (the shear strain at a Timoshenko clamp is not zero). EBT:
+    ``u0, w0, w0'``.
+    """
+    _check_theory(theory)
+    return {"tsdt": ("u0", "w0", "dw0", "phi"), "fsdt": ("u0", "w0", "phi"),
+            "ebt": ("u0", "w0", "dw0")}[theory]
+
+
+def field_rows(xi: float, le: float, theory: str) -> dict[str, NDArray[np.float64]]:
+    """Interpolation rows of the kinematic fields at a point of an element.
+
+    Parameters
+    ----------
+    xi : float
+        Local coordinate in ``[0, 1]`` (``x = x_e + xi * le``).
+    le : float
+        Element length, m.
+    theory : {"tsdt", "fsdt", "ebt"}
+        Beam theory; EBT sets ``phi = -dw0/dx``.
+
+    Returns
+    -------
+    dict
+        For each name of :data:`FIELDS` (``u0, du0, w, dw, d2w, phi, dphi``)
+        the row vector over the element DOFs (length 8, or 6 for EBT) whose dot
+        product with the element DOF vector gives the field value.
+    """
+    _check_theory(theory)
+    nd = len(dof_names(theory))
+    ne = 2 * nd
+    iu = [0, nd]
+    iw = [1, 2, nd + 1, nd + 2]
+    lin = np.array([1.0 - xi, xi])
+    dlin = np.array([-1.0, 1.0]) / le
+    herm = np.array([1 - 3 * xi**2 + 2 * xi**3, le * (xi - 2 * xi**2 + xi**3),
+                     3 * xi**2 - 2 * xi**3, le * (-(xi**2) + xi**3)])
+    dherm = np.array([-6 * xi + 6 * xi**2, le * (1 - 4 * xi + 3 * xi**2),
+                      6 * xi - 6 * xi**2, le * (-2 * xi + 3 * xi**2)]) / le
+    d2herm = np.array([-6 + 12 * xi, le * (-4 + 6 * xi), 6 - 12 * xi, le * (-2 + 6 * xi)]) / le**2
+    rows = {name: np.zeros(ne) for name in FIELDS}
+    rows["u0"][iu] = lin
+    rows["du0"][iu] = dlin
+    rows["w"][iw] = herm
+    rows["dw"][iw] = dherm
+    rows["d2w"][iw] = d2herm
+    if theory == "ebt":
+        rows["phi"] = -rows["dw"]
+        rows["dphi"] = -rows["d2w"]
+    else:
+        ip = [3, nd + 3]
+        rows["phi"][ip] = lin
+        rows["dphi"][ip] = dlin
+    return rows
+
+
+def theory_c1(theory: str, thickness: float) -> float:
+    """Third-order coefficient: ``4/(3 h^2)`` for TSDT, 0 otherwise."""
+    _check_theory(theory)
+    return 4.0 / (3.0 * thickness**2) if theory == "tsdt" else 0.0
+
+
+def shear_stiffness(section: SectionProperties, theory: str, c1: float,
+                    shear_correction: float = 5.0 / 6.0) -> float:
+    """Transverse shear stiffness ``A_s`` of the theory (0 for EBT), N."""
+    _check_theory(theory)
+    if theory == "tsdt":
+        return section.As0 - 6.0 * c1 * section.As2 + 9.0 * c1**2 * section.As4
+    if theory == "fsdt":
+        return shear_correction * section.As0
+    return 0.0
+
+
+def element_matrices(
+    section: SectionProperties,
+    le: float,
+    theory: str = "tsdt",
+    *,
+    c1: float = 0.0,
+    shear_correction: float = 5.0 / 6.0,
+    rotary_inertia: bool = True,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Stiffness and consistent mass matrices of one beam element.
+
+    Parameters
+    ----------
+    section : SectionProperties
+        Resultants of the whole cross-section (host plus any layers).
+    le : float
+        Element length, m (> 0).
+    theory : {"tsdt", "fsdt", "ebt"}
+        Beam theory.
+    c1 : float, optional
+        Third-order coefficient (TSDT; ignored by FSDT and EBT, which use 0).
+    shear_correction : float, optional
+        Shear correction factor (FSDT only).
+    rotary_inertia : bool, optional
+        EBT only: keep the ``I1``, ``I2`` inertia of the section rotation.
+
+    Returns
+    -------
+    K, M : ndarray, shape (ne, ne)
+        Symmetric element matrices, ``ne = 8`` (TSDT, FSDT) or 6 (EBT), DOF
+        order ``[node 1 DOFs, node 2 DOFs]`` as in :func:`dof_names`.
+    """
+    _check_theory(theory)
+    if not le > 0:
+        raise ValueError(f"element length must be > 0, got {le!r}")
+    c1 = float(c1) if theory == "tsdt" else 0.0
+    s = section
+    dmat = np.array([[s.A, s.B, s.E], [s.B, s.D, s.F], [s.E, s.F, s.H]])
+    a_s = shear_stiffness(s, theory, c1, shear_correction)
+    if theory == "ebt" and not rotary_inertia:
+        imat = np.diag([s.I0, 0.0, 0.0])
+    else:
+        imat = np.array([[s.I0, s.I1, s.I3], [s.I1, s.I2, s.I4], [s.I3, s.I4, s.I6]])
+    ne = 2 * len(dof_names(theory))
+    K = np.zeros((ne, ne))
+    M = np.zeros((ne, ne))
+    for xi, wg in zip(GAUSS_POINTS, GAUSS_WEIGHTS):
+        r = field_rows(xi, le, theory)
+        strain = np.vstack([r["du0"], r["dphi"], -c1 * (r["dphi"] + r["d2w"])])
+        K += wg * le * (strain.T @ dmat @ strain)
+        if theory != "ebt":
+            g = r["phi"] + r["dw"]
+            K += wg * le * a_s * np.outer(g, g)
+        disp = np.vstack([r["u0"], r["phi"], -c1 * (r["phi"] + r["dw"])])
+        M += wg * le * (disp.T @ imat @ disp + s.I0 * np.outer(r["w"], r["w"]))
+    return 0.5 * (K + K.T), 0.5 * (M + M.T)
+
+
+@dataclass(frozen=True)
+class BeamModel:
+    """Assembled finite-element model of a uniform beam (all DOFs, no BCs applied).
+
+    Attributes
+    ----------
+    theory : str
+        ``"tsdt"``, ``"fsdt"`` or ``"ebt"``.
+    length : float
+        Beam length, m.
+    elements : int
+        Number of equal elements.
+    c1 : float
+        Third-order coefficient used (0 unless TSDT).
+    K, M : ndarray, shape (ndof, ndof)
+        Global stiffness and consistent mass matrices.
+    nodes : ndarray, shape (elements + 1,)
+        Node coordinates, m.
+    """
+
+    theory: str
+    length: float
+    elements: int
+    c1: float
+    K: NDArray[np.float64] = field(repr=False)
+    M: NDArray[np.float64] = field(repr=False)
+    nodes: NDArray[np.float64] = field(repr=False)
+
+    @property
+    def dofs_per_node(self) -> int:
+        """Number of DOFs of a node."""
+        return len(dof_names(self.theory))
+
+    @property
+    def ndof(self) -> int:
+        """Total number of DOFs."""
+        return self.dofs_per_node * (self.elements + 1)
+
+    @property
+    def element_length(self) -> float:
+        """Length of each element, m."""
+        return self.length / self.elements
+
+    def dof(self, node: int, name: str) -> int:
+        """Global index of DOF ``name`` (one of :func:`dof_names`) of ``node``."""
+        names = dof_names(self.theory)
+        if name not in names:
+            raise ValueError(f"{self.theory} nodes have DOFs {names}, not {name!r}")
+        if not -self.elements - 1 <= node <= self.elements:
+            raise ValueError(f"node {node} out of range 0..{self.elements}")
+        return (node % (self.elements + 1)) * self.dofs_per_node + names.index(name)
+
+    def element_dofs(self, e: int) -> NDArray[np.intp]:
+        """Global DOF indices of element ``e`` (0-based)."""
+        nd = self.dofs_per_node
+        return np.arange(e * nd, e * nd + 2 * nd)
+
+    def locate(self, x: float) -> tuple[int, float]:
+        """Element index and local coordinate ``xi`` of the point ``x``."""
+        if not -1e-12 * self.length <= x <= self.length * (1 + 1e-12):
+            raise ValueError(f"x = {x!r} lies outside the beam [0, {self.length}]")
+        le = self.element_length
+        e = min(int(np.floor(x / le)), self.elements - 1)
+        e = max(e, 0)
+        return e, float(np.clip((x - e * le) / le, 0.0, 1.0))
+
+    def field_row(self, x: float, name: str = "w") -> NDArray[np.float64]:
+        """Global row vector giving field ``name`` (see :data:`FIELDS`) at ``x``.
+
+        The same row is the consistent load vector of a unit point load
+        conjugate to that field (e.g. ``"w"``: transverse point force).
+        """
+        if name not in FIELDS:
+            raise ValueError(f"field must be one of {FIELDS}, got {name!r}")
+        e, xi = self.locate(float(x))
+        row = np.zeros(self.ndof)
+        row[self.element_dofs(e)] = field_rows(xi, self.element_length, self.theory)[name]
+        return row
+
+    def sample(self, q: NDArray, x: Sequence[float], name: str = "w") -> NDArray[np.float64]:
+        """Field ``name`` of the DOF vector(s) ``q`` (shape (ndof,) or (ndof, m)) at points ``x``."""
+        rows = np.array([self.field_row(xi, name) for xi in np.asarray(x, dtype=float)])
+        return rows @ np.asarray(q)
+
+    def strain_resultant_vector(self, c0: float, c_1: float, c_3: float) -> NDArray[np.float64]:
+        """Global vector ``g`` with ``g . q = int_0^L (c0 e0 + c_1 k1 + c_3 k3) dx``.
+
+        Used for the piezoelectric layers: with ``c_k`` the thickness moments of
+        ``e31 b / t_p`` over a layer, ``g . q`` is the layer's charge-equivalent
+        strain integral (see :mod:`piezofgm.piezo`). The integrands are at most
+        linear in x, so the element Gauss rule is exact.
+        """
+        g = np.zeros(self.ndof)
+        le = self.element_length
+        for e in range(self.elements):
+            ge = np.zeros(2 * self.dofs_per_node)
+            for xi, wg in zip(GAUSS_POINTS, GAUSS_WEIGHTS):
+                r = field_rows(xi, le, self.theory)
+                k3 = -self.c1 * (r["dphi"] + r["d2w"])
+                ge += wg * le * (c0 * r["du0"] + c_1 * r["dphi"] + c_3 * k3)
+            g[self.element_dofs(e)] += ge
+        return g
+
+    def constrained_dofs(self, boundary: str) -> NDArray[np.intp]:
+        """Global indices of the DOFs held by ``boundary`` (see module docstring)."""
+        if boundary not in BOUNDARIES:
+            raise ValueError(f"boundary must be one of {BOUNDARIES}, got {boundary!r}")
+        names = clamped_dof_names(self.theory)
+        last = self.elements
+        if boundary == "clamped-free":
+            held = [self.dof(0, nm) for nm in names]
+        elif boundary == "clamped-clamped":
+            held = [self.dof(0, nm) for nm in names] + [self.dof(last, nm) for nm in names]
+        elif boundary == "simply-supported":
+            held = [self.dof(0, "u0"), self.dof(0, "w0"), self.dof(last, "w0")]
+        else:
+            held = []
+        return np.array(sorted(held), dtype=np.intp)
+
+    def free_dofs(self, boundary: str) -> NDArray[np.intp]:
+        """Global indices of the DOFs left free by ``boundary``."""
+        held = set(self.constrained_dofs(boundary).tolist())
+        return np.array([i for i in range(self.ndof) if i not in held], dtype=np.intp)
+
+    def dof_mask(self, name: str) -> NDArray[np.bool_]:
+        """Boolean mask over all DOFs selecting the nodal DOFs called ``name``."""
+        names = dof_names(self.theory)
+        if name not in names:
+            raise ValueError(f"{self.theory} nodes have DOFs {names}, not {name!r}")
+        mask = np.zeros(self.ndof, dtype=bool)
+        mask[names.index(name)::self.dofs_per_node] = True
+        return mask
+
+
+def assemble(
+    section: SectionProperties,
+    length: float,
+    elements: int,
+    theory: str = "tsdt",
+    *,
+    c1: float | None = None,
+    thickness: float | None = None,
+    shear_correction: float = 5.0 / 6.0,
+    rotary_inertia: bool = True,
+) -> BeamModel:
+    """Assemble the global stiffness and mass matrices of a uniform beam.
+
+    Parameters
+    ----------
+    section : SectionProperties
+        Resultants of the cross-section (host plus layers).
+    length : float
+        Beam length, m (> 0).
+    elements : int
+        Number of equal elements (>= 1).
+    theory : {"tsdt", "fsdt", "ebt"}
+        Beam theory.
+    c1 : float, optional
+        Third-order coefficient; default ``4/(3 h^2)`` from ``thickness`` (TSDT).
+    thickness : float, optional
+        Host thickness ``h``, m; needed for TSDT when ``c1`` is not given.
+    shear_correction : float, optional
+        FSDT shear correction factor (default 5/6).
+    rotary_inertia : bool, optional
+        EBT only: keep the rotary inertia.
+
+    Returns
+    -------
+    BeamModel
+    """
+    _check_theory(theory)
+    if isinstance(elements, bool) or int(elements) != elements or elements < 1:
+        raise ValueError(f"elements must be an integer >= 1, got {elements!r}")
+    elements = int(elements)
+    if not length > 0:
+        raise ValueError(f"length must be > 0, got {length!r}")
+    if theory == "tsdt":
+        if c1 is None:
+            if thickness is None or not thickness > 0:
+                raise ValueError("TSDT needs c1 or a host thickness > 0")
+            c1 = theory_c1(theory, thickness)
+    else:
+        c1 = 0.0
+    le = length / elements
+    kse, mse = element_matrices(section, le, theory, c1=c1, shear_correction=shear_correction,
+                                rotary_inertia=rotary_inertia)
+    nd = len(dof_names(theory))
+    ndof = nd * (elements + 1)
+    K = np.zeros((ndof, ndof))
+    M = np.zeros((ndof, ndof))
+    for e in range(elements):
+        idx = np.arange(e * nd, e * nd + 2 * nd)
+        K[np.ix_(idx, idx)] += kse
+        M[np.ix_(idx, idx)] += mse
+    nodes = np.linspace(0.0, length, elements + 1)
+    return BeamModel(theory=theory, length=float(length), elements=elements, c1=float(c1),
+                     K=K, M=M, nodes=nodes)
+
+
+def transverse_mass_matrix(model: BeamModel, I0: float) -> NDArray[np.float64]:
+    """Mass matrix of the transverse motion alone, ``int I0 w0^2 dx``.
+
+    For a mass-normalised mode ``q``, ``q @ Mw @ q`` is the share of its
+    kinetic energy carried by the transverse velocity (the rest is in-plane:
+    axial translation and section rotation/warping).
+    """
+    le = model.element_length
+    nd = model.dofs_per_node
+    me = np.zeros((2 * nd, 2 * nd))
+    for xi, wg in zip(GAUSS_POINTS, GAUSS_WEIGHTS):
+        r = field_rows(xi, le, model.theory)["w"]
+        me += wg * le * I0 * np.outer(r, r)
+    Mw = np.zeros((model.ndof, model.ndof))
+    for e in range(model.elements):
+        idx = model.element_dofs(e)
+        Mw[np.ix_(idx, idx)] += me
+    return Mw

@@ -1,0 +1,201 @@
+"""H-infinity norm of a stable continuous-time state-space system.
+
+The norm is computed by the two-step (level-set) algorithm of Bruinsma and
+Steinbuch, which alternates between a lower bound evaluated on a set of test
+frequencies and the imaginary-axis eigenvalues of a Hamiltonian matrix: the
+Hamiltonian ``H(g)`` has an eigenvalue ``j w`` if and only if ``g`` is a
+singular value of ``G(j w)``. The algorithm is independent of any LMI or
+Riccati-based synthesis and is used to verify synthesised controllers.
+
+References
+----------
+N. A. Bruinsma and M. Steinbuch, "A fast algorithm to compute the
+H-infinity-norm of a transfer function matrix", Systems & Control Letters 14
+(1990) 287-293.
+S. Boyd, V. Balakrishnan and P. Kabamba, "A bisection method for computing
+the H-infinity norm of a transfer matrix and related problems", Mathematics
+of Control, Signals and Systems 2 (1989) 207-219.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg as sla
+
+__all__ = ["hinf_norm", "sigma_max_at", "state_space_data"]
+
+
+def state_space_data(sys, name: str = "sys") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Return ``(A, B, C, D)`` of a continuous-time ``control.StateSpace`` as float arrays.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        System; transfer functions are not accepted (convert them first).
+    name : str
+        Name of the argument, used in error messages.
+
+    Raises
+    ------
+    TypeError
+        If ``sys`` is not a state-space system.
+    ValueError
+        If ``sys`` is discrete-time or has non-finite or complex entries.
+    """
+    import control
+
+    if not isinstance(sys, control.StateSpace):
+        raise TypeError(f"{name} must be a control.StateSpace, got {type(sys).__name__}")
+    dt = getattr(sys, "dt", 0)
+    if dt not in (0, None) and dt is not False:
+        raise ValueError(f"{name} must be continuous-time (dt = 0), got dt = {dt!r}")
+    mats = []
+    for label, mat in zip("ABCD", (sys.A, sys.B, sys.C, sys.D)):
+        arr = np.asarray(mat)
+        if np.iscomplexobj(arr):
+            if np.any(arr.imag != 0):
+                raise ValueError(f"{name}.{label} has complex entries")
+            arr = arr.real
+        arr = np.array(arr, dtype=float)
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{name}.{label} has non-finite entries")
+        mats.append(arr)
+    A, B, C, D = mats
+    n = A.shape[0]
+    return (A.reshape(n, n), B.reshape(n, D.shape[1]), C.reshape(D.shape[0], n), D)
+
+
+def sigma_max_at(A, B, C, D, omega) -> np.ndarray:
+    """Largest singular value of ``C (j w I - A)^-1 B + D`` at each frequency ``w``.
+
+    ``omega = inf`` gives the largest singular value of ``D``.
+    """
+    omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    n = A.shape[0]
+    out = np.empty(omega.shape)
+    eye = np.eye(n)
+    for k, w in enumerate(omega):
+        if not np.isfinite(w) or n == 0:
+            G = D
+        else:
+            G = C @ np.linalg.solve(1j * w * eye - A, B) + D
+        out[k] = np.linalg.norm(G, 2) if G.size else 0.0
+    return out
+
+
+def _balance(A, B, C):
+    """Diagonal similarity that balances ``A`` (powers of two, no permutation)."""
+    if A.shape[0] == 0:
+        return A, B, C
+    _, (scale, _) = sla.matrix_balance(A, permute=False, separate=True)
+    t = scale
+    return (A * t[None, :]) / t[:, None], B / t[:, None], C * t[None, :]
+
+
+def _imag_axis_frequencies(A, B, C, D, g, rel_tol):
+    """Nonnegative frequencies at which ``g`` is a singular value of G(j w)."""
+    n = A.shape[0]
+    m = B.shape[1]
+    p = C.shape[0]
+    R = D.T @ D - g * g * np.eye(m)
+    S = D @ D.T - g * g * np.eye(p)
+    Ri = np.linalg.inv(R)
+    Si = np.linalg.inv(S)
+    H = np.block(
+        [
+            [A - B @ Ri @ D.T @ C, -g * B @ Ri @ B.T],
+            [g * C.T @ Si @ C, -A.T + C.T @ D @ Ri @ B.T],
+        ]
+    )
+    ev = np.linalg.eigvals(H)
+    scale = max(np.linalg.norm(H, 1), 1e-300)
+    on_axis = np.abs(ev.real) <= rel_tol * np.maximum(np.abs(ev), 1e-3 * scale)
+    w = np.abs(ev[on_axis].imag)
+    return np.unique(np.round(np.sort(w), 14)) if n else np.empty(0)
+
+
+def hinf_norm(sys, rtol: float = 1e-6, *, max_iter: int = 100) -> tuple[float, float]:
+    """H-infinity norm of a stable continuous-time system (Bruinsma-Steinbuch).
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time, asymptotically stable system.
+    rtol : float, optional
+        Relative accuracy of the norm (the returned value is a lower bound
+        within a factor ``1 + 2 rtol`` of the true norm).
+    max_iter : int, optional
+        Maximum number of level-set iterations.
+
+    Returns
+    -------
+    norm : float
+        ``sup_w sigma_max(G(j w))``.
+    omega_peak : float
+        A frequency (rad/s) where the supremum is attained (``inf`` if the
+        supremum is the feedthrough ``sigma_max(D)``, 0 for a static gain).
+
+    Raises
+    ------
+    ValueError
+        If the system is not asymptotically stable (its H-infinity norm as a
+        stable operator is then undefined; this function does not return
+        ``inf``), or if ``rtol`` is not in (0, 0.1].
+
+    Notes
+    -----
+    The system is first balanced by a diagonal state similarity and
+    normalised by a lower bound of the norm, so that systems with badly scaled
+    inputs and outputs (e.g. metres per volt of order 1e-8) are handled.
+    Eigenvalues of the Hamiltonian within a relative distance ``1e-7`` of the
+    imaginary axis are treated as imaginary; spurious candidates only cost an
+    extra iteration because every candidate interval is checked by evaluating
+    the frequency response at its midpoint.
+    """
+    if not (isinstance(rtol, (int, float)) and 0 < rtol <= 0.1):
+        raise ValueError(f"rtol must be a number in (0, 0.1], got {rtol!r}")
+    A, B, C, D = state_space_data(sys, "sys")
+    n = A.shape[0]
+    if B.shape[1] == 0 or C.shape[0] == 0:
+        return 0.0, 0.0
+    if n:
+        ev = np.linalg.eigvals(A)
+        if np.max(ev.real) >= 0:
+            raise ValueError(
+                "sys is not asymptotically stable (spectral abscissa "
+                f"{np.max(ev.real):.3e} >= 0); its H-infinity norm is unbounded"
+            )
+    else:
+        return float(np.linalg.norm(D, 2)), 0.0
+    A, B, C = _balance(A, B, C)
+    # Initial lower bound: D, zero frequency and the natural frequencies of the poles.
+    cand = [0.0, np.inf]
+    cand += list(np.abs(ev))
+    cand += list(np.abs(ev.imag[ev.imag > 0]))
+    cand = np.array(cand)
+    vals = sigma_max_at(A, B, C, D, cand)
+    k = int(np.argmax(vals))
+    lb, w_peak = float(vals[k]), float(cand[k])
+    if lb == 0.0:
+        return 0.0, 0.0
+    # Normalise so that the norm is of order one.
+    s = 1.0 / lb
+    Cs, Ds = C * s, D * s
+    lbs = 1.0
+    for _ in range(max_iter):
+        g = (1.0 + 2.0 * rtol) * lbs
+        w = _imag_axis_frequencies(A, B, Cs, Ds, g, 1e-7)
+        if w.size == 0:
+            break
+        if w.size == 1:
+            mids = np.array([w[0]])
+        else:
+            mids = 0.5 * (w[:-1] + w[1:])
+            mids = np.concatenate([mids, w])
+        v = sigma_max_at(A, B, Cs, Ds, mids)
+        j = int(np.argmax(v))
+        if v[j] <= lbs * (1.0 + 0.5 * rtol):
+            # Candidate crossings are numerical artefacts of a tangency.
+            break
+        lbs, w_peak = float(v[j]), float(mids[j])
+    return lbs * lb, w_peak

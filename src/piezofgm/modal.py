@@ -1,0 +1,671 @@
+"""Modal analysis of the piezoelectric FGM beam (paper Sec. 3.3-3.4, Eqs. 18-22).
+
+:func:`modal_analysis` builds the finite-element model from a configuration
+mapping (keys of ``config/config.yaml``), solves the generalized eigenproblem
+``K phi = w^2 M phi`` on the free DOFs, mass-normalises the modes
+(``phi^T M phi = 1``), separates flexural from axial modes and computes the
+modal influence coefficients of the modal equations
+
+.. math:: \\ddot\\eta_i + 2 \\zeta_i \\omega_i \\dot\\eta_i + \\omega_i^2 \\eta_i
+          = b_{a,i} V + b_{f,i} f, \\qquad
+          y = \\sum_i c_{y,i} \\eta_i, \\qquad v_s = \\sum_i c_{s,i} \\eta_i ,
+
+with ``V`` the actuator voltage, ``f`` the transverse disturbance force at
+``loads.disturbance_position * L``, ``y`` the deflection at
+``loads.output_position * L`` and ``v_s`` the open-circuit sensor voltage.
+The sign of each mode is fixed so that ``c_y,i >= 0`` (for a mode with a
+node at the output point, so that its largest deflection is positive).
+
+Damping is Rayleigh, ``C = a K + b M`` (Eq. 18), so that
+``zeta_i = a w_i / 2 + b / (2 w_i)``. With ``damping.method: modal_ratios``
+``a`` and ``b`` give the target ratios at the two flexural modes
+``damping.modes`` of the analysed beam; with ``coefficients`` they are given.
+
+Mode classification: a mode is axial when more than half of its kinetic
+energy is carried by the mid-plane axial velocity (the ``u0``-``u0`` block of
+``M``); every other mode belongs to the flexural family (bending, including
+the high-frequency thickness-shear branch of TSDT and FSDT).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field, fields
+from typing import Any, Mapping
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import NDArray
+
+from . import fe
+from .materials import MODULUS_CONVENTIONS, Constituent, SectionProperties, fgm_section
+from .piezo import (PiezoLayers, actuator_load_vector, layers_section, sensor_output_vector,
+                    sensor_stiffening)
+
+DAMPING_METHODS = ("modal_ratios", "coefficients")
+
+
+def _config_error(path: str, message: str) -> Exception:
+    from .config import ConfigError
+
+    return ConfigError(path, message)
+
+
+def _get(cfg: Mapping, path: str) -> Any:
+    node: Any = cfg
+    for part in path.split("."):
+        if not isinstance(node, Mapping) or part not in node:
+            raise _config_error(path, "is missing from the configuration")
+        node = node[part]
+    return node
+
+
+def _schema_available() -> bool:
+    from importlib import resources
+
+    try:
+        return resources.files("piezofgm").joinpath("schema/config.schema.yaml").is_file()
+    except (FileNotFoundError, ModuleNotFoundError):
+        return False
+
+
+def _resolve(config: Mapping) -> Mapping:
+    """Complete and validate ``config`` when the package schema is available."""
+    if _schema_available():
+        from .config import resolve_config
+
+        return resolve_config(config)
+    return config
+
+
+def _positive(cfg: Mapping, path: str) -> float:
+    v = _get(cfg, path)
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v <= 0:
+        raise _config_error(path, f"must be a finite number > 0, got {v!r}")
+    return float(v)
+
+
+def _choice(cfg: Mapping, path: str, choices: tuple[str, ...]) -> str:
+    v = _get(cfg, path)
+    if v not in choices:
+        raise _config_error(path, f"must be one of {list(choices)}, got {v!r}")
+    return str(v)
+
+
+def _fraction(cfg: Mapping, path: str) -> float:
+    v = _get(cfg, path)
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 <= v <= 1.0:
+        raise _config_error(path, f"must be a number in [0, 1], got {v!r}")
+    return float(v)
+
+
+@dataclass(frozen=True)
+class BeamCase:
+    """The validated physical case the modal analysis needs (from the configuration).
+
+    Build it with :meth:`from_config`; every field mirrors a config key.
+    """
+
+    length: float
+    width: float
+    thickness: float
+    boundary: str
+    theory: str
+    modulus: str
+    shear_correction: float
+    rotary_inertia: bool
+    elements: int
+    top: Constituent
+    bottom: Constituent
+    piezo_enabled: bool
+    piezo: PiezoLayers
+    damping: dict
+    disturbance_position: float
+    output_position: float
+    shape_points: int
+
+    @classmethod
+    def from_config(cls, config: Mapping) -> "BeamCase":
+        """Read and check every key the modal analysis uses.
+
+        Raises
+        ------
+        piezofgm.config.ConfigError
+            Naming the first missing or invalid key.
+        """
+        cfg = config
+        length = _positive(cfg, "beam.length")
+        width = _positive(cfg, "beam.width")
+        thickness = _positive(cfg, "beam.thickness")
+        boundary = _choice(cfg, "beam.boundary", fe.BOUNDARIES[:3])
+        theory = _choice(cfg, "beam.theory", fe.THEORIES)
+        modulus = _choice(cfg, "beam.modulus", MODULUS_CONVENTIONS)
+        shear_correction = _positive(cfg, "beam.shear_correction")
+        rot = _get(cfg, "beam.rotary_inertia") if "rotary_inertia" in _get(cfg, "beam") else True
+        if not isinstance(rot, bool):
+            raise _config_error("beam.rotary_inertia", f"must be true or false, got {rot!r}")
+        elements = _get(cfg, "beam.elements")
+        if isinstance(elements, bool) or not isinstance(elements, int) or elements < 1:
+            raise _config_error("beam.elements", f"must be an integer >= 1, got {elements!r}")
+        mats = {}
+        for side in ("top", "bottom"):
+            for key in ("E", "rho"):
+                _positive(cfg, f"beam.{side}.{key}")
+            nu = _get(cfg, f"beam.{side}.nu")
+            if isinstance(nu, bool) or not isinstance(nu, (int, float)) or not -1 < nu < 0.5:
+                raise _config_error(f"beam.{side}.nu", f"must be in (-1, 0.5), got {nu!r}")
+            mats[side] = Constituent.from_mapping(_get(cfg, f"beam.{side}"), f"beam.{side}")
+        enabled = _get(cfg, "piezo.enabled")
+        if not isinstance(enabled, bool):
+            raise _config_error("piezo.enabled", f"must be true or false, got {enabled!r}")
+        for key in ("thickness", "E", "rho", "eps33"):
+            _positive(cfg, f"piezo.{key}")
+        pz = dict(_get(cfg, "piezo"))
+        if "sensor_permittivity" in pz:
+            _positive(cfg, "piezo.sensor_permittivity")
+        for key in ("nu", "e31"):
+            v = _get(cfg, f"piezo.{key}")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+                raise _config_error(f"piezo.{key}", f"must be a finite number, got {v!r}")
+        if not -1 < pz["nu"] < 0.5:
+            raise _config_error("piezo.nu", f"must be in (-1, 0.5), got {pz['nu']!r}")
+        stiff = pz.get("sensor_stiffening", False)
+        if not isinstance(stiff, bool):
+            raise _config_error("piezo.sensor_stiffening", f"must be true or false, got {stiff!r}")
+        layers = PiezoLayers.from_mapping(pz)
+        method = _choice(cfg, "damping.method", DAMPING_METHODS)
+        damping: dict[str, Any] = {"method": method}
+        if method == "modal_ratios":
+            ratios = _get(cfg, "damping.ratios")
+            modes = _get(cfg, "damping.modes")
+            if (not isinstance(ratios, (list, tuple)) or len(ratios) != 2
+                    or not all(isinstance(r, (int, float)) and not isinstance(r, bool)
+                               and 0 <= r < 1 for r in ratios)):
+                raise _config_error("damping.ratios", f"must be two numbers in [0, 1), got {ratios!r}")
+            if (not isinstance(modes, (list, tuple)) or len(modes) != 2
+                    or not all(isinstance(m, int) and not isinstance(m, bool) and m >= 1 for m in modes)
+                    or modes[0] == modes[1]):
+                raise _config_error("damping.modes",
+                                    f"must be two different integers >= 1, got {modes!r}")
+            damping.update(ratios=[float(r) for r in ratios], modes=[int(m) for m in modes])
+        else:
+            for key in ("a", "b"):
+                v = _get(cfg, f"damping.{key}")
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or v < 0:
+                    raise _config_error(f"damping.{key}", f"must be a number >= 0, got {v!r}")
+                damping[key] = float(v)
+        dpos = _fraction(cfg, "loads.disturbance_position")
+        opos = _fraction(cfg, "loads.output_position")
+        npts = _get(cfg, "modal.shape_points")
+        if isinstance(npts, bool) or not isinstance(npts, int) or npts < 2:
+            raise _config_error("modal.shape_points", f"must be an integer >= 2, got {npts!r}")
+        return cls(length=length, width=width, thickness=thickness, boundary=boundary,
+                   theory=theory, modulus=modulus, shear_correction=shear_correction,
+                   rotary_inertia=rot, elements=elements, top=mats["top"], bottom=mats["bottom"],
+                   piezo_enabled=enabled, piezo=layers, damping=damping,
+                   disturbance_position=dpos, output_position=opos, shape_points=npts)
+
+    def section(self, n: float, piezo: bool) -> SectionProperties:
+        """Section resultants of the host (plus both piezo layers if ``piezo``)."""
+        s = fgm_section(self.top, self.bottom, n, self.thickness, self.width, self.modulus)
+        if piezo:
+            s = s + layers_section(self.piezo, self.thickness, self.width, self.modulus)
+        return s
+
+    def model(self, n: float, piezo: bool) -> tuple[fe.BeamModel, SectionProperties]:
+        """Assembled finite-element model and its section."""
+        s = self.section(n, piezo)
+        m = fe.assemble(s, self.length, self.elements, self.theory, thickness=self.thickness,
+                        shear_correction=self.shear_correction, rotary_inertia=self.rotary_inertia)
+        return m, s
+
+
+def rayleigh_from_ratios(omega: tuple[float, float], ratios: tuple[float, float]) -> tuple[float, float]:
+    """Rayleigh coefficients ``(a, b)`` giving damping ratios at two frequencies.
+
+    Solves ``zeta_k = a w_k / 2 + b / (2 w_k)``, k = 1, 2.
+
+    Parameters
+    ----------
+    omega : pair of float
+        Two distinct circular frequencies, rad/s.
+    ratios : pair of float
+        Target damping ratios.
+
+    Returns
+    -------
+    a, b : float
+        Stiffness (s) and mass (1/s) coefficients of ``C = a K + b M``.
+
+    Raises
+    ------
+    ValueError
+        If the frequencies coincide or the solution has a negative coefficient
+        (the targets cannot be met by a non-negative Rayleigh damping).
+    """
+    w1, w2 = map(float, omega)
+    z1, z2 = map(float, ratios)
+    if not (w1 > 0 and w2 > 0) or np.isclose(w1, w2, rtol=1e-12):
+        raise ValueError(f"Rayleigh damping needs two distinct positive frequencies, got {omega}")
+    a, b = np.linalg.solve([[w1 / 2, 1 / (2 * w1)], [w2 / 2, 1 / (2 * w2)]], [z1, z2])
+    if a < -1e-15 or b < -1e-15:
+        raise ValueError(f"damping ratios {ratios} at {omega} rad/s need a negative Rayleigh "
+                         f"coefficient (a={a:.3g}, b={b:.3g})")
+    return max(float(a), 0.0), max(float(b), 0.0)
+
+
+def rayleigh_ratios(omega: NDArray, a: float, b: float) -> NDArray[np.float64]:
+    """Modal damping ratios ``a w / 2 + b / (2 w)`` of Rayleigh damping."""
+    omega = np.asarray(omega, dtype=float)
+    return a * omega / 2 + b / (2 * omega)
+
+
+_UNITS = {
+    "frequency_hz": ("Hz", "natural frequency of the flexural mode"),
+    "omega": ("rad s-1", "circular natural frequency of the flexural mode"),
+    "damping_ratio": ("1", "modal damping ratio (Rayleigh)"),
+    "mode_shape": ("kg-1/2", "transverse deflection of the mass-normalised mode"),
+    "b_actuator": ("kg-1/2 N V-1", "modal input per actuator volt"),
+    "b_force": ("kg-1/2", "modal input per newton of disturbance force"),
+    "c_output": ("kg-1/2", "performance deflection per unit modal coordinate"),
+    "c_sensor": ("V kg-1/2 m-1", "sensor voltage per unit modal coordinate"),
+    "axial_frequency_hz": ("Hz", "natural frequency of the axial mode"),
+    "rayleigh_a": ("s", "stiffness-proportional Rayleigh coefficient a (C = a K + b M)"),
+    "rayleigh_b": ("s-1", "mass-proportional Rayleigh coefficient b (C = a K + b M)"),
+    "n": ("1", "volume-fraction index of the power law"),
+    "piezo": ("1", "piezoelectric layers included (1) or not (0)"),
+}
+
+
+@dataclass(frozen=True)
+class ModalResult:
+    """Result of :func:`modal_analysis` (flexural modes ascending).
+
+    Attributes
+    ----------
+    n : float
+        Volume-fraction index.
+    piezo : bool
+        Whether the piezoelectric layers are included.
+    frequencies_hz, omega, damping_ratios : ndarray, shape (m,)
+        Natural frequencies (Hz, rad/s) and Rayleigh damping ratios.
+    rayleigh_a, rayleigh_b : float
+        Rayleigh coefficients (s, 1/s) of ``C = a K + b M``.
+    x : ndarray, shape (nx,)
+        Sample points of the mode shapes, m.
+    mode_shapes : ndarray, shape (m, nx)
+        Transverse deflection of the mass-normalised modes.
+    b_actuator, b_force, c_output, c_sensor : ndarray, shape (m,)
+        Modal influence coefficients (module docstring); ``c_output >= 0``.
+    axial_frequencies_hz : ndarray
+        Natural frequencies of the axial modes, Hz.
+    info : dict
+        Case description and diagnostics (theory, boundary, elements,
+        energy shares, section constants).
+    """
+
+    n: float
+    piezo: bool
+    frequencies_hz: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    damping_ratios: NDArray[np.float64]
+    rayleigh_a: float
+    rayleigh_b: float
+    x: NDArray[np.float64]
+    mode_shapes: NDArray[np.float64]
+    b_actuator: NDArray[np.float64]
+    b_force: NDArray[np.float64]
+    c_output: NDArray[np.float64]
+    c_sensor: NDArray[np.float64]
+    axial_frequencies_hz: NDArray[np.float64]
+    info: dict = field(default_factory=dict)
+
+    @property
+    def n_modes(self) -> int:
+        """Number of flexural modes held."""
+        return int(self.frequencies_hz.size)
+
+    def truncate(self, m: int) -> "ModalResult":
+        """The first ``m`` flexural modes."""
+        if not 1 <= m <= self.n_modes:
+            raise ValueError(f"m must be in 1..{self.n_modes}, got {m}")
+        kw = {f.name: getattr(self, f.name) for f in fields(self)}
+        for name in ("frequencies_hz", "omega", "damping_ratios", "b_actuator", "b_force",
+                     "c_output", "c_sensor"):
+            kw[name] = kw[name][:m]
+        kw["mode_shapes"] = self.mode_shapes[:m]
+        return ModalResult(**kw)
+
+    def to_dataset(self):
+        """The result as an :class:`xarray.Dataset` (units and long names on every variable)."""
+        import xarray as xr
+
+        m = self.n_modes
+        def var(name, dims, data):
+            u, ln = _UNITS[name]
+            return xr.Variable(dims, np.asarray(data), {"units": u, "long_name": ln})
+        ds = xr.Dataset(
+            {
+                "frequency_hz": var("frequency_hz", ("mode",), self.frequencies_hz),
+                "omega": var("omega", ("mode",), self.omega),
+                "damping_ratio": var("damping_ratio", ("mode",), self.damping_ratios),
+                "mode_shape": var("mode_shape", ("mode", "x"), self.mode_shapes),
+                "b_actuator": var("b_actuator", ("mode",), self.b_actuator),
+                "b_force": var("b_force", ("mode",), self.b_force),
+                "c_output": var("c_output", ("mode",), self.c_output),
+                "c_sensor": var("c_sensor", ("mode",), self.c_sensor),
+                "axial_frequency_hz": var("axial_frequency_hz", ("axial_mode",),
+                                          self.axial_frequencies_hz),
+                "rayleigh_a": var("rayleigh_a", (), self.rayleigh_a),
+                "rayleigh_b": var("rayleigh_b", (), self.rayleigh_b),
+                "n": var("n", (), float(self.n)),
+                "piezo": var("piezo", (), np.int8(bool(self.piezo))),
+            },
+            coords={
+                "mode": ("mode", np.arange(1, m + 1),
+                         {"units": "1", "long_name": "flexural mode number"}),
+                "x": ("x", self.x, {"units": "m", "long_name": "axial coordinate"}),
+                "axial_mode": ("axial_mode", np.arange(1, self.axial_frequencies_hz.size + 1),
+                               {"units": "1", "long_name": "axial mode number"}),
+            },
+            attrs={"modal_info": json.dumps(self.info, sort_keys=True, default=float)},
+        )
+        return ds
+
+    @classmethod
+    def from_dataset(cls, ds) -> "ModalResult":
+        """Rebuild from :meth:`to_dataset` output (extra variables are ignored)."""
+        info = json.loads(ds.attrs.get("modal_info", "{}"))
+        return cls(
+            n=float(ds["n"].values), piezo=bool(int(ds["piezo"].values)),
+            frequencies_hz=ds["frequency_hz"].values.astype(float),
+            omega=ds["omega"].values.astype(float),
+            damping_ratios=ds["damping_ratio"].values.astype(float),
+            rayleigh_a=float(ds["rayleigh_a"].values), rayleigh_b=float(ds["rayleigh_b"].values),
+            x=ds["x"].values.astype(float), mode_shapes=ds["mode_shape"].values.astype(float),
+            b_actuator=ds["b_actuator"].values.astype(float),
+            b_force=ds["b_force"].values.astype(float),
+            c_output=ds["c_output"].values.astype(float),
+            c_sensor=ds["c_sensor"].values.astype(float),
+            axial_frequencies_hz=ds["axial_frequency_hz"].values.astype(float),
+            info=info,
+        )
+
+
+def solve_modes(K: NDArray, M: NDArray) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Generalized symmetric eigenproblem ``K v = w^2 M v`` with ``v^T M v = I``.
+
+    Returns
+    -------
+    omega2 : ndarray, shape (k,)
+        Eigenvalues ``w^2``, ascending.
+    vectors : ndarray, shape (k, k)
+        Mass-normalised eigenvectors as columns.
+
+    Raises
+    ------
+    ValueError
+        If ``M`` is not positive definite or ``K`` has a markedly negative eigenvalue.
+    """
+    try:
+        w2, v = scipy.linalg.eigh(K, M)
+    except np.linalg.LinAlgError as exc:
+        raise ValueError(f"generalized eigenproblem failed: {exc}") from exc
+    scale = max(abs(w2).max(), 1.0)
+    if w2.min() < -1e-9 * scale:
+        raise ValueError(f"stiffness matrix is not positive semi-definite (w^2 = {w2.min():.3g})")
+    return np.clip(w2, 0.0, None), v
+
+
+def modal_analysis(config: Mapping, n: float, *, piezo: bool | None = None,
+                   n_modes: int | None = None) -> ModalResult:
+    """Modal analysis of the FGM beam with (or without) piezoelectric layers.
+
+    Parameters
+    ----------
+    config : mapping
+        Configuration with the keys of ``config/config.yaml`` (sections
+        ``beam``, ``piezo``, ``damping``, ``loads``, ``modal``); missing keys
+        take the defaults once the package schema is available.
+    n : float
+        Volume-fraction index, ``>= 0``.
+    piezo : bool, optional
+        Include the piezoelectric layers; default ``piezo.enabled``.
+    n_modes : int, optional
+        Keep the first ``n_modes`` flexural modes (default: all).
+
+    Returns
+    -------
+    ModalResult
+
+    Raises
+    ------
+    piezofgm.config.ConfigError
+        For an invalid configuration (naming the key), before any work.
+    ValueError
+        For an invalid ``n`` or ``n_modes``, or a failed eigen solution (the
+        message names the case).
+    """
+    case = BeamCase.from_config(_resolve(config))
+    if isinstance(n, bool) or not isinstance(n, (int, float, np.floating, np.integer)) \
+            or not np.isfinite(n) or n < 0:
+        raise ValueError(f"n must be a finite number >= 0, got {n!r}")
+    n = float(n)
+    with_piezo = case.piezo_enabled if piezo is None else bool(piezo)
+    if n_modes is not None and (isinstance(n_modes, bool) or int(n_modes) != n_modes or n_modes < 1):
+        raise ValueError(f"n_modes must be an integer >= 1, got {n_modes!r}")
+    label = f"modal analysis (n={n:g}, piezo={with_piezo}, {case.theory}, {case.boundary})"
+
+    model, section = case.model(n, with_piezo)
+    K = model.K.copy()
+    if with_piezo and case.piezo.sensor_stiffening:
+        K = K + sensor_stiffening(model, case.piezo, case.thickness, case.width)
+    free = model.free_dofs(case.boundary)
+    Kf, Mf = K[np.ix_(free, free)], model.M[np.ix_(free, free)]
+    try:
+        w2, vec = solve_modes(Kf, Mf)
+    except ValueError as exc:
+        raise ValueError(f"{label}: {exc}") from exc
+
+    # axial share of the kinetic energy (u0-u0 block of M)
+    umask = model.dof_mask("u0")[free]
+    axial_share = np.einsum("ik,ij,jk->k", vec[umask], Mf[np.ix_(umask, umask)], vec[umask])
+    is_axial = axial_share > 0.5
+    flex = np.flatnonzero(~is_axial)
+    if flex.size == 0:
+        raise ValueError(f"{label}: no flexural mode found")
+    if n_modes is not None:
+        if n_modes > flex.size:
+            raise ValueError(f"{label}: n_modes={n_modes} exceeds the {flex.size} flexural modes "
+                             f"of {case.elements} elements")
+        flex = flex[: int(n_modes)]
+    omega = np.sqrt(w2[flex])
+    if omega[0] <= 0:
+        raise ValueError(f"{label}: zero-frequency flexural mode (mechanism); check beam.boundary")
+    axial_hz = np.sqrt(w2[is_axial]) / (2 * np.pi)
+
+    # full-length DOF vectors of the flexural modes
+    phi = np.zeros((model.ndof, flex.size))
+    phi[free] = vec[:, flex]
+    L = case.length
+    g_force = model.field_row(case.disturbance_position * L, "w")
+    r_out = model.field_row(case.output_position * L, "w")
+    x = np.linspace(0.0, L, case.shape_points)
+    shapes = model.sample(phi, x, "w").T  # (m, nx)
+    c_out = r_out @ phi
+    sign = np.sign(c_out)
+    tiny = np.abs(c_out) <= 1e-9 * np.abs(shapes).max(axis=1)
+    peak = shapes[np.arange(flex.size), np.argmax(np.abs(shapes), axis=1)]
+    sign = np.where(tiny | (sign == 0), np.sign(peak), sign)
+    sign[sign == 0] = 1.0
+    phi *= sign
+    shapes *= sign[:, None]
+    c_out = r_out @ phi
+    b_force = g_force @ phi
+    if with_piezo:
+        b_act = actuator_load_vector(model, case.piezo, case.thickness, case.width) @ phi
+        c_sen = sensor_output_vector(model, case.piezo, case.thickness, case.width) @ phi
+    else:
+        b_act = np.zeros(flex.size)
+        c_sen = np.zeros(flex.size)
+
+    # Rayleigh damping
+    if case.damping["method"] == "modal_ratios":
+        modes = case.damping["modes"]
+        all_flex = np.sqrt(w2[~is_axial])
+        if max(modes) > all_flex.size:
+            raise ValueError(f"{label}: damping.modes {modes} exceeds the {all_flex.size} "
+                             "flexural modes")
+        try:
+            a, b = rayleigh_from_ratios((all_flex[modes[0] - 1], all_flex[modes[1] - 1]),
+                                        case.damping["ratios"])
+        except ValueError as exc:
+            raise ValueError(f"{label}: damping: {exc}") from exc
+    else:
+        a, b = case.damping["a"], case.damping["b"]
+    zeta = rayleigh_ratios(omega, a, b)
+
+    info = {
+        "theory": case.theory, "boundary": case.boundary, "modulus": case.modulus,
+        "elements": case.elements, "ndof_free": int(free.size),
+        "c1": model.c1, "sensor_stiffening": bool(with_piezo and case.piezo.sensor_stiffening),
+        "axial_energy_share": [float(s) for s in axial_share[flex]],
+        "neutral_axis_m": section.neutral_axis,
+        "bending_stiffness_Nm2": section.bending_stiffness,
+        "mass_per_length_kg_m": section.I0,
+        "disturbance_x_m": case.disturbance_position * L, "output_x_m": case.output_position * L,
+    }
+    return ModalResult(n=n, piezo=with_piezo, frequencies_hz=omega / (2 * np.pi), omega=omega,
+                       damping_ratios=zeta, rayleigh_a=float(a), rayleigh_b=float(b), x=x,
+                       mode_shapes=shapes, b_actuator=b_act, b_force=b_force, c_output=c_out,
+                       c_sensor=c_sen, axial_frequencies_hz=axial_hz, info=info)
+
+
+def _modal_gains(result: ModalResult, input: str, output: str,
+                 modes: int | None) -> tuple[NDArray, NDArray, NDArray]:
+    ins = {"force": result.b_force, "actuator": result.b_actuator}
+    outs = {"deflection": result.c_output, "sensor": result.c_sensor}
+    if input not in ins:
+        raise ValueError(f"input must be one of {sorted(ins)}, got {input!r}")
+    if output not in outs:
+        raise ValueError(f"output must be one of {sorted(outs)}, got {output!r}")
+    m = result.n_modes if modes is None else int(modes)
+    if not 1 <= m <= result.n_modes:
+        raise ValueError(f"modes must be in 1..{result.n_modes}, got {modes!r}")
+    return outs[output][:m] * ins[input][:m], result.omega[:m], result.damping_ratios[:m]
+
+
+def modal_impulse_response(result: ModalResult, t: NDArray, *, magnitude: float = 1.0,
+                           input: str = "force", output: str = "deflection",
+                           modes: int | None = None) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Impulse response of the uncontrolled beam by modal superposition, with its envelope.
+
+    Each mode contributes ``g_i h_i(t)`` with ``g_i = c_i b_i`` and the closed-form
+    impulse response of ``eta'' + 2 zeta w eta' + w^2 eta``:
+
+    * underdamped (``zeta < 1``): ``h = exp(-zeta w t) sin(w_d t) / w_d``,
+      ``w_d = w sqrt(1 - zeta^2)``;
+    * critically damped: ``h = t exp(-w t)``;
+    * overdamped (stiffness-proportional damping makes the highest FE modes
+      so): ``h = (exp(-(zeta w - beta) t) - exp(-(zeta w + beta) t)) / (2 beta)``,
+      ``beta = w sqrt(zeta^2 - 1)``.
+
+    The response is ``y = Im z`` with
+    ``z(t) = magnitude * [sum_under (g_i / w_di) exp((-zeta_i w_i + i w_di) t)
+    + i sum_other g_i h_i(t)]``, and ``|z(t)|`` is its envelope (exact for a
+    single oscillating mode, an upper bound of ``|y|`` always).
+
+    Parameters
+    ----------
+    result : ModalResult
+        Modal model.
+    t : ndarray, shape (nt,)
+        Times, s (>= 0).
+    magnitude : float, optional
+        Impulse of the input (N s for the force, V s for the actuator).
+    input : {"force", "actuator"}
+        Input channel.
+    output : {"deflection", "sensor"}
+        Output channel.
+    modes : int, optional
+        First ``modes`` flexural modes (default all).
+
+    Returns
+    -------
+    y, envelope : ndarray, shape (nt,)
+        Response and its envelope (m or V).
+    """
+    g, w, z = _modal_gains(result, input, output, modes)
+    t = np.asarray(t, dtype=float)
+    if np.any(t < 0):
+        raise ValueError("t must be >= 0")
+    under = z < 1 - 1e-12
+    crit = np.abs(z - 1) <= 1e-12
+    over = z > 1 + 1e-12
+    wd = w[under] * np.sqrt(1 - z[under] ** 2)
+    zc = np.exp(np.outer(t, -z[under] * w[under] + 1j * wd)) @ (g[under] / wd)
+    other = np.zeros_like(t)
+    if np.any(crit):
+        other += (t[:, None] * np.exp(-np.outer(t, w[crit]))) @ g[crit]
+    if np.any(over):
+        beta = w[over] * np.sqrt(z[over] ** 2 - 1)
+        sw = z[over] * w[over]
+        h = (np.exp(-np.outer(t, sw - beta)) - np.exp(-np.outer(t, sw + beta))) / (2 * beta)
+        other += h @ g[over]
+    zc = magnitude * (zc + 1j * other)
+    return zc.imag, np.abs(zc)
+
+
+def modal_frequency_response(result: ModalResult, w: NDArray, *, input: str = "force",
+                             output: str = "deflection",
+                             modes: int | None = None) -> NDArray[np.complex128]:
+    """Frequency response ``sum_i g_i / (w_i^2 - w^2 + 2 i zeta_i w_i w)`` of the uncontrolled beam.
+
+    Parameters
+    ----------
+    result : ModalResult
+        Modal model.
+    w : ndarray, shape (nw,)
+        Circular frequencies, rad/s.
+    input, output, modes
+        As in :func:`modal_impulse_response`.
+
+    Returns
+    -------
+    ndarray, complex, shape (nw,)
+        m/N (force to deflection), or the units of the chosen channels.
+    """
+    g, wn, z = _modal_gains(result, input, output, modes)
+    w = np.asarray(w, dtype=float)[:, None]
+    return np.sum(g / (wn**2 - w**2 + 2j * z * wn * w), axis=1)
+
+
+def peak_envelope(t: NDArray, y: NDArray) -> NDArray[np.float64]:
+    """Decaying envelope of an oscillating response: the non-increasing peak hull of ``|y|``.
+
+    At each local maximum ``t_k`` of ``|y|`` the envelope is
+    ``max_{s >= t_k} |y(s)|``; between maxima it is linear in t, raised where
+    needed to the running maximum ``max_{s >= t} |y(s)|``. The result is
+    non-increasing and bounds ``|y|`` everywhere.
+
+    Parameters
+    ----------
+    t : ndarray, shape (nt,)
+        Increasing times.
+    y : ndarray, shape (nt,)
+        Response.
+
+    Returns
+    -------
+    ndarray, shape (nt,)
+    """
+    t = np.asarray(t, dtype=float)
+    a = np.abs(np.asarray(y, dtype=float))
+    if a.shape != t.shape:
+        raise ValueError(f"t and y must have the same shape, got {t.shape} and {a.shape}")
+    hold = np.maximum.accumulate(a[::-1])[::-1]
+    if a.size < 3:
+        return hold
+    k = np.flatnonzero((a[1:-1] >= a[:-2]) & (a[1:-1] >= a[2:])) + 1
+    k = np.unique(np.concatenate([[int(np.argmax(a))], k, [a.size - 1]]))
+    return np.maximum(np.interp(t, t[k], hold[k]), hold)

@@ -1,0 +1,578 @@
+"""Monte Carlo robustness analysis of the beam under feedback control.
+
+Two levels of uncertainty are sampled:
+
+* **modal level** -- the modal parameters of the *reduced* modes are drawn in
+  the box the robust controller was designed for,
+  ``omega_i = omega_i0 (1 + r_omega d_1i)``,
+  ``zeta_i = zeta_i0 (1 + r_zeta d_2i)`` with ``d`` uniform in ``[-1, 1]``;
+  the truncated modes are kept as the finite-element model gives them;
+* **material level** -- the constituent properties (E and rho of the two
+  surfaces, the power-law index, the piezo-layer properties) are drawn with
+  relative spreads, and the finite-element model is solved again per sample
+  (done by the caller; this module provides the sampling and the batched
+  evaluation of the resulting models).
+
+Every sample's full-order modal model is closed with a fixed controller (an
+output-feedback :class:`control.StateSpace` ``V = K v_s``, or a state
+feedback ``V = -K x_r`` on the first modal states) and evaluated in one
+batched pass (:func:`evaluate_closed_loops`): stability, impulse response of
+the tip deflection and the actuator voltage (exact, :mod:`piezofgm.simulation`),
+their peaks, RMS and settling times (:mod:`piezofgm.metrics`), the H-infinity
+norm ``f -> y``, and envelopes over the stable samples.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Mapping, Sequence
+
+import control
+import numpy as np
+import scipy.stats
+from numpy.typing import ArrayLike, NDArray
+
+from piezofgm import metrics, simulation
+
+__all__ = [
+    "MATERIAL_PARAMETERS",
+    "ModalArrays",
+    "sample_modal_deltas",
+    "perturb_modes",
+    "sample_material_factors",
+    "material_overrides",
+    "closed_loop_batch",
+    "state_feedback_closed_loop_batch",
+    "evaluate_closed_loops",
+    "EvaluationResult",
+    "clopper_pearson",
+]
+
+#: Material parameters of the material-level Monte Carlo and their config paths.
+MATERIAL_PARAMETERS: dict[str, tuple[str, ...]] = {
+    "E_top": ("beam", "top", "E"),
+    "E_bottom": ("beam", "bottom", "E"),
+    "rho_top": ("beam", "top", "rho"),
+    "rho_bottom": ("beam", "bottom", "rho"),
+    "n": (),
+    "piezo_E": ("piezo", "E"),
+    "piezo_rho": ("piezo", "rho"),
+    "piezo_e31": ("piezo", "e31"),
+}
+
+_FIELDS = ("omega", "zeta", "b_actuator", "b_force", "c_output", "c_sensor")
+
+
+@dataclass(frozen=True)
+class ModalArrays:
+    """Modal parameters of one model ``(m,)`` or of a batch ``(S, m)``.
+
+    Attributes
+    ----------
+    omega : ndarray
+        Natural frequencies (rad/s).
+    zeta : ndarray
+        Damping ratios.
+    b_actuator, b_force : ndarray
+        Modal inputs per actuator volt and per newton of tip force.
+    c_output, c_sensor : ndarray
+        Tip deflection (m) and sensor voltage (V) per unit modal coordinate.
+    """
+
+    omega: NDArray[np.float64]
+    zeta: NDArray[np.float64]
+    b_actuator: NDArray[np.float64]
+    b_force: NDArray[np.float64]
+    c_output: NDArray[np.float64]
+    c_sensor: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        shapes = {np.shape(getattr(self, f)) for f in _FIELDS}
+        if len(shapes) != 1:
+            raise ValueError(f"modal arrays must share one shape, got {sorted(shapes)}")
+        shape = shapes.pop()
+        if len(shape) not in (1, 2) or shape[-1] == 0:
+            raise ValueError(f"modal arrays must have shape (m,) or (S, m), got {shape}")
+        if np.any(np.asarray(self.omega) <= 0) or np.any(np.asarray(self.zeta) < 0):
+            raise ValueError("omega must be > 0 and zeta >= 0")
+
+    @classmethod
+    def from_modal(cls, modal, modes: int | None = None) -> "ModalArrays":
+        """Arrays of a :class:`piezofgm.modal.ModalResult` (or alike), first ``modes`` modes."""
+        sl = slice(None) if modes is None else slice(0, int(modes))
+        return cls(
+            omega=np.asarray(modal.omega, dtype=float)[sl],
+            zeta=np.asarray(modal.damping_ratios, dtype=float)[sl],
+            b_actuator=np.asarray(modal.b_actuator, dtype=float)[sl],
+            b_force=np.asarray(modal.b_force, dtype=float)[sl],
+            c_output=np.asarray(modal.c_output, dtype=float)[sl],
+            c_sensor=np.asarray(modal.c_sensor, dtype=float)[sl],
+        )
+
+    @classmethod
+    def stack(cls, items: Sequence["ModalArrays"], modes: int | None = None) -> "ModalArrays":
+        """Batch of single models (truncated to the first ``modes`` or the fewest modes)."""
+        if len(items) == 0:
+            raise ValueError("stack needs at least one model")
+        m = min(np.shape(it.omega)[-1] for it in items) if modes is None else int(modes)
+        return cls(**{f: np.stack([np.asarray(getattr(it, f))[:m] for it in items]) for f in _FIELDS})
+
+    @property
+    def n_modes(self) -> int:
+        """Number of modes ``m``."""
+        return int(np.shape(self.omega)[-1])
+
+    def batch(self, samples: int) -> "ModalArrays":
+        """A batch of ``samples`` copies (no-op if already a batch of that size)."""
+        if np.ndim(self.omega) == 2:
+            if np.shape(self.omega)[0] != samples:
+                raise ValueError(f"batch has {np.shape(self.omega)[0]} samples, not {samples}")
+            return self
+        return ModalArrays(**{f: np.tile(np.asarray(getattr(self, f)), (samples, 1)) for f in _FIELDS})
+
+    def select(self, index: ArrayLike) -> "ModalArrays":
+        """Samples ``index`` of a batch."""
+        return ModalArrays(**{f: np.asarray(getattr(self, f))[index] for f in _FIELDS})
+
+
+def sample_modal_deltas(
+    rng: np.random.Generator, samples: int, modes: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Normalised modal uncertainties, uniform in ``[-1, 1]``.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Seeded generator.
+    samples : int
+        Number of samples ``S`` (> 0).
+    modes : int
+        Number of uncertain (reduced) modes ``r`` (> 0).
+
+    Returns
+    -------
+    d_omega, d_zeta : ndarray, shape (S, r)
+        Normalised perturbations of the frequencies and damping ratios.
+    """
+    if int(samples) < 1 or int(modes) < 1:
+        raise ValueError(f"samples and modes must be >= 1, got {samples}, {modes}")
+    d = rng.uniform(-1.0, 1.0, size=(2, int(samples), int(modes)))
+    return d[0], d[1]
+
+
+def perturb_modes(
+    base: ModalArrays,
+    d_omega: ArrayLike,
+    d_zeta: ArrayLike,
+    rel_frequency: float,
+    rel_damping: float,
+) -> ModalArrays:
+    """Perturb the first ``r`` modes: ``omega (1 + r_w d_w)``, ``zeta (1 + r_z d_z)``.
+
+    Parameters
+    ----------
+    base : ModalArrays
+        Nominal full-order modal parameters, shape ``(m,)``.
+    d_omega, d_zeta : array_like, shape (S, r)
+        Normalised perturbations (``r <= m``); the remaining modes are unchanged.
+    rel_frequency, rel_damping : float
+        Relative ranges of the frequencies and damping ratios (>= 0, < 1).
+
+    Returns
+    -------
+    ModalArrays
+        Batch of ``S`` perturbed models.
+    """
+    d_omega = np.atleast_2d(np.asarray(d_omega, dtype=float))
+    d_zeta = np.atleast_2d(np.asarray(d_zeta, dtype=float))
+    if d_omega.shape != d_zeta.shape:
+        raise ValueError(f"d_omega and d_zeta shapes differ: {d_omega.shape}, {d_zeta.shape}")
+    S, r = d_omega.shape
+    if r > base.n_modes:
+        raise ValueError(f"{r} uncertain modes but the model has {base.n_modes}")
+    if not (0 <= rel_frequency < 1 and 0 <= rel_damping < 1):
+        raise ValueError(f"relative ranges must be in [0, 1), got {rel_frequency}, {rel_damping}")
+    out = base.batch(S)
+    omega = np.array(out.omega, dtype=float)
+    zeta = np.array(out.zeta, dtype=float)
+    omega[:, :r] *= 1.0 + rel_frequency * d_omega
+    zeta[:, :r] *= 1.0 + rel_damping * d_zeta
+    return ModalArrays(omega, zeta, out.b_actuator, out.b_force, out.c_output, out.c_sensor)
+
+
+def sample_material_factors(
+    rng: np.random.Generator,
+    samples: int,
+    spreads: Mapping[str, float],
+    distribution: str = "normal",
+) -> dict[str, NDArray[np.float64]]:
+    """Multiplicative factors of the material parameters.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Seeded generator.
+    samples : int
+        Number of samples (> 0).
+    spreads : mapping
+        Relative spread per parameter of :data:`MATERIAL_PARAMETERS`
+        (1 sigma for ``normal``, half-width for ``uniform``), ``>= 0`` and
+        below 1/3 (normal) or 1 (uniform) so that no property can change sign.
+    distribution : {'normal', 'uniform'}
+        Distribution of the relative deviations. Normal deviations are
+        truncated at 3 sigma.
+
+    Returns
+    -------
+    dict
+        ``name -> factors`` of shape ``(samples,)``, in the order of
+        :data:`MATERIAL_PARAMETERS` (the draw order, for reproducibility).
+    """
+    if int(samples) < 1:
+        raise ValueError(f"samples must be >= 1, got {samples}")
+    unknown = set(spreads) - set(MATERIAL_PARAMETERS)
+    if unknown:
+        raise ValueError(f"unknown material parameters {sorted(unknown)}; known: {list(MATERIAL_PARAMETERS)}")
+    if distribution not in ("normal", "uniform"):
+        raise ValueError(f"distribution must be 'normal' or 'uniform', got {distribution!r}")
+    out = {}
+    for name in MATERIAL_PARAMETERS:
+        s = float(spreads.get(name, 0.0))
+        limit = 1.0 / 3.0 if distribution == "normal" else 1.0
+        if not 0.0 <= s < limit:
+            raise ValueError(f"spread of {name} must be in [0, {limit:.3g}) for {distribution}, got {s}")
+        if distribution == "normal":
+            u = scipy.stats.truncnorm.rvs(-3.0, 3.0, size=int(samples), random_state=rng)
+        else:
+            u = rng.uniform(-1.0, 1.0, size=int(samples))
+        out[name] = 1.0 + s * u
+    return out
+
+
+def material_overrides(config: Mapping, n: float, factors: Mapping[str, float]) -> tuple[dict, float]:
+    """Configuration and index ``n`` of one material sample.
+
+    Parameters
+    ----------
+    config : mapping
+        Nominal configuration (with the keys of :data:`MATERIAL_PARAMETERS`).
+    n : float
+        Nominal power-law index.
+    factors : mapping
+        One factor per parameter (missing: 1).
+
+    Returns
+    -------
+    config : dict
+        A deep copy of ``config`` with the properties scaled.
+    n : float
+        The scaled index.
+    """
+    import copy
+
+    cfg = copy.deepcopy(dict(config))
+    n_out = float(n)
+    for name, path in MATERIAL_PARAMETERS.items():
+        f = float(factors.get(name, 1.0))
+        if not path:
+            n_out = float(n) * f
+            continue
+        node = cfg
+        for key in path[:-1]:
+            node = node[key]
+        node[path[-1]] = float(node[path[-1]]) * f
+    return cfg, n_out
+
+
+def _plant_batch(modal: ModalArrays):
+    """Batched modal matrices: A (S,N,N), Bv, Bf (S,N), Cy, Cs (S,N)."""
+    w = np.atleast_2d(modal.omega)
+    z = np.atleast_2d(modal.zeta)
+    S, m = w.shape
+    N = 2 * m
+    A = np.zeros((S, N, N))
+    i = np.arange(m)
+    A[:, 2 * i, 2 * i + 1] = 1.0
+    A[:, 2 * i + 1, 2 * i] = -(w**2)
+    A[:, 2 * i + 1, 2 * i + 1] = -2.0 * z * w
+    Bv = np.zeros((S, N))
+    Bf = np.zeros((S, N))
+    Bv[:, 2 * i + 1] = np.atleast_2d(modal.b_actuator)
+    Bf[:, 2 * i + 1] = np.atleast_2d(modal.b_force)
+    Cy = np.zeros((S, N))
+    Cs = np.zeros((S, N))
+    Cy[:, 2 * i] = np.atleast_2d(modal.c_output)
+    Cs[:, 2 * i] = np.atleast_2d(modal.c_sensor)
+    return A, Bv, Bf, Cy, Cs
+
+
+def closed_loop_batch(
+    modal: ModalArrays, K: control.StateSpace
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Closed loops of a batch of modal models with one output-feedback controller.
+
+    ``V = K v_s`` (positive feedback, as :func:`piezofgm.statespace.closed_loop`);
+    the disturbance is the tip force ``f``.
+
+    Parameters
+    ----------
+    modal : ModalArrays
+        One model or a batch of ``S`` models.
+    K : control.StateSpace
+        SISO continuous-time controller.
+
+    Returns
+    -------
+    A : ndarray, shape (S, N + nk, N + nk)
+    B : ndarray, shape (S, N + nk)
+        Column of the tip force.
+    C : ndarray, shape (S, 2, N + nk)
+        Rows: tip deflection ``y`` (m) and actuator voltage ``V`` (V).
+    """
+    if not isinstance(K, control.StateSpace) or K.ninputs != 1 or K.noutputs != 1:
+        raise ValueError("K must be a SISO control.StateSpace")
+    A, Bv, Bf, Cy, Cs = _plant_batch(modal)
+    S, N, _ = A.shape
+    Ak, Bk, Ck, Dk = (np.asarray(M, dtype=float) for M in (K.A, K.B, K.C, K.D))
+    nk = Ak.shape[0]
+    dk = float(Dk[0, 0])
+    Acl = np.zeros((S, N + nk, N + nk))
+    Acl[:, :N, :N] = A + dk * Bv[:, :, None] * Cs[:, None, :]
+    if nk:
+        Acl[:, :N, N:] = Bv[:, :, None] * Ck[0][None, None, :]
+        Acl[:, N:, :N] = Bk[:, 0][None, :, None] * Cs[:, None, :]
+        Acl[:, N:, N:] = Ak
+    Bcl = np.zeros((S, N + nk))
+    Bcl[:, :N] = Bf
+    Ccl = np.zeros((S, 2, N + nk))
+    Ccl[:, 0, :N] = Cy
+    Ccl[:, 1, :N] = dk * Cs
+    if nk:
+        Ccl[:, 1, N:] = Ck[0]
+    return Acl, Bcl, Ccl
+
+
+def state_feedback_closed_loop_batch(
+    modal: ModalArrays, gain: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Closed loops with the state feedback ``V = -K x_r`` on the first modal states.
+
+    Parameters
+    ----------
+    modal : ModalArrays
+        One model or a batch (``m`` modes).
+    gain : array_like, shape (2 r,)
+        Gain on ``[eta_1, eta_1_dot, ..., eta_r, eta_r_dot]``, ``r <= m``.
+
+    Returns
+    -------
+    A, B, C
+        As :func:`closed_loop_batch` (no controller states).
+    """
+    A, Bv, Bf, Cy, Cs = _plant_batch(modal)
+    S, N, _ = A.shape
+    k = np.asarray(gain, dtype=float).reshape(-1)
+    if k.size > N or k.size % 2:
+        raise ValueError(f"gain must have an even length <= {N}, got {k.size}")
+    kf = np.zeros(N)
+    kf[: k.size] = k
+    Acl = A - Bv[:, :, None] * kf[None, None, :]
+    C = np.zeros((S, 2, N))
+    C[:, 0] = Cy
+    C[:, 1] = -kf
+    return Acl, Bf.copy(), C
+
+
+def clopper_pearson(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Exact (Clopper-Pearson) confidence interval of a binomial proportion.
+
+    Parameters
+    ----------
+    k : int
+        Successes (0 <= k <= n).
+    n : int
+        Trials (> 0).
+    confidence : float, optional
+        Two-sided confidence level (default 0.95).
+
+    Returns
+    -------
+    (low, high) : tuple of float
+        Bounds of the interval; ``low = 0`` if ``k = 0``, ``high = 1`` if ``k = n``.
+    """
+    k, n = int(k), int(n)
+    if n < 1 or not 0 <= k <= n:
+        raise ValueError(f"need 0 <= k <= n and n >= 1, got k={k}, n={n}")
+    if not 0 < confidence < 1:
+        raise ValueError(f"confidence must be in (0, 1), got {confidence}")
+    a = 1.0 - confidence
+    low = 0.0 if k == 0 else float(scipy.stats.beta.ppf(a / 2, k, n - k + 1))
+    high = 1.0 if k == n else float(scipy.stats.beta.ppf(1 - a / 2, k + 1, n - k))
+    return low, high
+
+
+@dataclass
+class EvaluationResult:
+    """Per-sample metrics and envelopes of a batch of closed loops.
+
+    Attributes
+    ----------
+    stable : ndarray of bool, shape (S,)
+    abscissa : ndarray, shape (S,)
+        Spectral abscissa of each closed loop (1/s).
+    peak_y, rms_y, settling_time, peak_V, rms_V : ndarray, shape (S,)
+        Metrics of the impulse response (NaN for unstable samples).
+    hinf : ndarray, shape (S,)
+        H-infinity norm ``f -> y`` (inf for unstable samples).
+    hinf_method : str
+        How ``hinf`` was computed.
+    percentiles : ndarray, shape (P,)
+    envelope_y, envelope_V : ndarray, shape (2 + P, nt)
+        Min, max and percentiles over the stable samples at each time.
+    """
+
+    stable: NDArray[np.bool_]
+    abscissa: NDArray[np.float64]
+    peak_y: NDArray[np.float64]
+    rms_y: NDArray[np.float64]
+    settling_time: NDArray[np.float64]
+    peak_V: NDArray[np.float64]
+    rms_V: NDArray[np.float64]
+    hinf: NDArray[np.float64]
+    hinf_method: str
+    percentiles: NDArray[np.float64]
+    envelope_y: NDArray[np.float64]
+    envelope_V: NDArray[np.float64]
+    info: dict = field(default_factory=dict)
+
+    @property
+    def stable_fraction(self) -> float:
+        """Fraction of stable samples."""
+        return float(np.mean(self.stable))
+
+
+def evaluate_closed_loops(
+    A: ArrayLike,
+    B: ArrayLike,
+    C: ArrayLike,
+    t: ArrayLike,
+    *,
+    impulse: float,
+    band: float,
+    w: ArrayLike,
+    percentiles: Sequence[float] = (5.0, 50.0, 95.0),
+    hinf: Callable[[control.StateSpace], float] | None = None,
+    chunk: int = 100,
+    stability_tol: float = 0.0,
+    progress: Callable[[int, int], None] | None = None,
+) -> EvaluationResult:
+    """Batched evaluation of closed loops under an impulsive tip force.
+
+    Parameters
+    ----------
+    A, B, C : array_like
+        Closed loops as returned by :func:`closed_loop_batch` (rows of ``C``:
+        ``y``, ``V``).
+    t : array_like, shape (nt,)
+        Uniform time grid from 0.
+    impulse : float
+        Impulse of the tip force (N s).
+    band : float
+        Relative settling band (:func:`piezofgm.metrics.settling_time`).
+    w : array_like
+        Frequency grid of the H-infinity norm estimate (rad/s).
+    percentiles : sequence of float, optional
+        Percentiles of the envelopes (default 5, 50, 95).
+    hinf : callable, optional
+        Exact H-infinity norm of one :class:`control.StateSpace` (e.g.
+        :func:`piezofgm.synthesis.hinf_norm` returning ``(norm, w_peak)``
+        or a float); if omitted, the batched frequency-grid estimate
+        (a lower bound, :func:`piezofgm.simulation.hinf_norm_grid_batch`).
+    chunk : int, optional
+        Samples per batch (memory / cache trade-off).
+    stability_tol : float, optional
+        A closed loop is stable if its spectral abscissa is ``< -stability_tol``.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each chunk.
+
+    Returns
+    -------
+    EvaluationResult
+    """
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    C = np.asarray(C, dtype=float)
+    t = np.asarray(t, dtype=float)
+    S = A.shape[0]
+    if A.ndim != 3 or B.shape != A.shape[:2] or C.shape[0] != S or C.shape[1] != 2:
+        raise ValueError("A, B, C must have shapes (S, n, n), (S, n), (S, 2, n)")
+    dt = simulation.time_step(t)
+    w = np.asarray(w, dtype=float)
+    pct = np.asarray(percentiles, dtype=float)
+    chunk = max(1, int(chunk))
+
+    absc = np.empty(S)
+    peak_y = np.full(S, np.nan)
+    rms_y = np.full(S, np.nan)
+    ts = np.full(S, np.nan)
+    peak_V = np.full(S, np.nan)
+    rms_V = np.full(S, np.nan)
+    hnorm = np.full(S, np.inf)
+    ys = np.empty((S, t.size), dtype=np.float32)
+    Vs = np.empty((S, t.size), dtype=np.float32)
+    for lo in range(0, S, chunk):
+        sl = slice(lo, min(S, lo + chunk))
+        eig = simulation.eig_batch(A[sl])
+        absc[sl] = eig[0].real.max(axis=1)
+        Phi = simulation.propagator_batch(A[sl], dt, eig=eig)
+        Y = simulation.impulse_response_batch(A[sl], B[sl], C[sl], t, magnitude=impulse, propagator=Phi)
+        with np.errstate(over="ignore", invalid="ignore"):
+            ys[sl] = Y[:, 0]
+            Vs[sl] = Y[:, 1]
+        ok = absc[sl] < -stability_tol
+        idx = np.flatnonzero(ok) + lo
+        if idx.size:
+            Yk = Y[ok]
+            peak_y[idx] = metrics.peak(Yk[:, 0])
+            peak_V[idx] = metrics.peak(Yk[:, 1])
+            rms_y[idx] = metrics.rms(t, Yk[:, 0])
+            rms_V[idx] = metrics.rms(t, Yk[:, 1])
+            ts[idx] = metrics.settling_time(t, Yk[:, 0], band)
+            if hinf is None:
+                nk = idx.size
+                sub = (eig[0][ok], eig[1][ok], eig[2][ok])
+                hn, _ = simulation.hinf_norm_grid_batch(
+                    A[idx], B[idx][:, :, None], C[idx][:, :1, :], np.zeros((nk, 1, 1)), w, eig=sub
+                )
+                hnorm[idx] = hn
+            else:
+                for s in idx:
+                    val = hinf(control.ss(A[s], B[s][:, None], C[s][:1], np.zeros((1, 1))))
+                    hnorm[s] = float(val[0] if isinstance(val, tuple) else val)
+        if progress is not None:
+            progress(sl.stop, S)
+    stable = absc < -stability_tol
+    n_env = 2 + pct.size
+    env_y = np.full((n_env, t.size), np.nan)
+    env_V = np.full((n_env, t.size), np.nan)
+    if stable.any():
+        for env, X in ((env_y, ys[stable]), (env_V, Vs[stable])):
+            env[0] = X.min(axis=0)
+            env[1] = X.max(axis=0)
+            if pct.size:
+                env[2:] = np.percentile(X, pct, axis=0)
+    method = "grid lower-bound estimate" if hinf is None else "exact (Hamiltonian)"
+    return EvaluationResult(
+        stable=stable,
+        abscissa=absc,
+        peak_y=peak_y,
+        rms_y=rms_y,
+        settling_time=ts,
+        peak_V=peak_V,
+        rms_V=rms_V,
+        hinf=hnorm,
+        hinf_method=method,
+        percentiles=pct,
+        envelope_y=env_y,
+        envelope_V=env_V,
+    )

@@ -1,0 +1,35 @@
+"""Figures of the reproduction.
+
+One module per group of figures: :mod:`.modal` (Figs. 1-4), :mod:`.control`
+(Figs. 5-9), :mod:`.robustness` (Figs. 8, 10-12). Each function takes arrays
+(never file paths) and returns a :class:`matplotlib.figure.Figure`; the
+workflow scripts save it.
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def apply_style(style: str = "default") -> None:
+    """Set the matplotlib style used by every figure.
+
+    Parameters
+    ----------
+    style : str
+        A matplotlib style name (``"default"``, ``"classic"``, ``"ggplot"``, ...).
+    """
+    plt.style.use(style)
+    plt.rcParams.update(
+        {
+            "figure.figsize": (7.0, 4.5),
+            "axes.grid": True,
+            "grid.alpha": 0.3,
+            "savefig.bbox": "tight",
+            "font.size": 10,
+        }
+    )

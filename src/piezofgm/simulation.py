@@ -1,0 +1,535 @@
+"""Batched time and frequency responses of linear time-invariant models.
+
+Time responses are exact on a uniform grid: with ``Phi = expm(A dt)`` the
+state of a free response is ``x_k = Phi^k x_0``, so no integration error is
+made whatever the stiffness of the model (high, heavily damped modes of the
+full finite-element model included). The propagation is organised in blocks,
+``x_{qL + j} = Phi^j x_{qL}``: the powers ``C Phi^j`` (``j < L``) and the block
+states ``x_{qL}`` are built with stacked matrix products over all samples at
+once, and the output follows from one batched product. No Python loop runs
+over samples, and the loops over powers are ``O(sqrt(nt))`` long.
+
+Frequency responses are batched over samples and frequencies through the
+eigendecomposition of ``A`` (diagonal resolvent), with a direct solve as
+fallback for samples whose eigenvector matrix is ill-conditioned.
+
+Conventions
+-----------
+An impulse of magnitude ``m`` in input ``j`` at ``t = 0`` sets
+``x(0+) = B[:, j] m``; the response of the feedthrough ``D`` at ``t = 0`` is a
+Dirac and is not represented in the sampled output.
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import scipy.linalg
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "time_step",
+    "eig_batch",
+    "propagator_batch",
+    "initial_response_batch",
+    "impulse_response_batch",
+    "impulse_response",
+    "initial_response",
+    "frequency_response",
+    "frequency_response_batch",
+    "spectral_abscissa_batch",
+    "hinf_norm_grid_batch",
+]
+
+
+def time_step(t: ArrayLike, *, rtol: float = 1e-9) -> float:
+    """Step of a uniform time grid starting at zero.
+
+    Parameters
+    ----------
+    t : array_like, shape (nt,)
+        Time grid; ``t[0]`` must be 0 and the steps equal to within ``rtol``.
+    rtol : float, optional
+        Relative tolerance on the equality of the steps.
+
+    Returns
+    -------
+    float
+        The step ``dt > 0``.
+
+    Raises
+    ------
+    ValueError
+        If ``t`` is not 1-D, has fewer than two points, does not start at 0
+        or is not uniform and increasing.
+    """
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise ValueError(f"t must be a 1-D grid with at least two points, got shape {t.shape}")
+    if t[0] != 0.0:
+        raise ValueError(f"t must start at 0, got t[0] = {t[0]}")
+    steps = np.diff(t)
+    dt = (t[-1] - t[0]) / (t.size - 1)
+    if dt <= 0 or not np.allclose(steps, dt, rtol=rtol, atol=0.0):
+        raise ValueError("t must be uniform and increasing (equal steps)")
+    return float(dt)
+
+
+def _as_stack(a: ArrayLike, name: str, ndim: int) -> NDArray[np.float64]:
+    a = np.asarray(a, dtype=float)
+    if a.ndim != ndim:
+        raise ValueError(f"{name} must have {ndim} dimensions (samples first), got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} contains non-finite values")
+    return a
+
+
+def eig_batch(A: ArrayLike) -> tuple[NDArray[np.complex128], NDArray[np.complex128], NDArray[np.float64]]:
+    """Eigendecomposition of a stack of matrices, with the conditioning of each.
+
+    Parameters
+    ----------
+    A : array_like, shape (S, n, n)
+
+    Returns
+    -------
+    lam : ndarray, complex, shape (S, n)
+        Eigenvalues.
+    V : ndarray, complex, shape (S, n, n)
+        Right eigenvectors (columns).
+    cond : ndarray, shape (S,)
+        2-norm condition number of ``V`` (inf if singular).
+    """
+    A = _as_stack(A, "A", 3)
+    lam, V = np.linalg.eig(A)
+    with np.errstate(all="ignore"):
+        cond = np.linalg.cond(V)
+    cond = np.where(np.isfinite(cond), cond, np.inf)
+    return lam, V, cond
+
+
+def propagator_batch(
+    A: ArrayLike,
+    dt: float,
+    *,
+    eig: tuple | None = None,
+    cond_max: float = 1e6,
+) -> NDArray[np.float64]:
+    """Exact one-step transition matrices ``expm(A dt)`` of a stack of models.
+
+    Well-conditioned samples use the eigendecomposition,
+    ``V diag(exp(lam dt)) V^-1`` (cost independent of the stiffness of ``A``);
+    the others (eigenvector condition number above ``cond_max``, e.g. nearly
+    defective matrices) the scaling-and-squaring Pade algorithm.
+
+    Parameters
+    ----------
+    A : array_like, shape (S, n, n)
+        State matrices.
+    dt : float
+        Time step, > 0.
+    eig : tuple, optional
+        ``(lam, V, cond)`` from :func:`eig_batch` if already computed.
+    cond_max : float, optional
+        Largest eigenvector condition number for the diagonal form (its
+        relative error is about ``cond * 1e-16``).
+
+    Returns
+    -------
+    ndarray, shape (S, n, n)
+    """
+    A = _as_stack(A, "A", 3)
+    if A.shape[1] != A.shape[2]:
+        raise ValueError(f"A must be square in its last two dimensions, got shape {A.shape}")
+    if not dt > 0:
+        raise ValueError(f"dt must be > 0, got {dt}")
+    lam, V, cond = eig_batch(A) if eig is None else eig
+    good = cond <= cond_max
+    Phi = np.empty(A.shape)
+    if good.any():
+        Vg = V[good]
+        E = np.exp(lam[good] * dt)  # (g, n)
+        X = np.linalg.solve(np.swapaxes(Vg, 1, 2), np.swapaxes(Vg * E[:, None, :], 1, 2))
+        Phi[good] = np.swapaxes(X, 1, 2).real  # V E V^-1 = (V^-T (V E)^T)^T
+    if (~good).any():
+        Phi[~good] = scipy.linalg.expm(A[~good] * dt)
+    return Phi
+
+
+def _block_length(nt: int, p: int, n: int) -> int:
+    """Power-of-two block length balancing the two recursions and the product."""
+    # cost ~ L p n^2 (powers C Phi^j) + (nt / L) n^2 (block states): L ~ sqrt(nt / p)
+    target = np.sqrt(nt / max(p, 1))
+    return int(2 ** max(0, int(np.round(np.log2(max(target, 1.0))))))
+
+
+def initial_response_batch(
+    A: ArrayLike,
+    x0: ArrayLike,
+    C: ArrayLike,
+    t: ArrayLike,
+    *,
+    propagator: ArrayLike | None = None,
+) -> NDArray[np.float64]:
+    """Free responses ``y(t_k) = C expm(A t_k) x0`` of a stack of models.
+
+    Parameters
+    ----------
+    A : array_like, shape (S, n, n)
+        State matrices.
+    x0 : array_like, shape (S, n)
+        Initial states.
+    C : array_like, shape (S, p, n)
+        Output matrices.
+    t : array_like, shape (nt,)
+        Uniform time grid starting at 0 (see :func:`time_step`).
+    propagator : array_like, shape (S, n, n), optional
+        ``expm(A dt)`` if already computed (e.g. by :func:`propagator_batch`).
+
+    Returns
+    -------
+    ndarray, shape (S, p, nt)
+        Outputs on the grid, exact up to rounding.
+    """
+    A = _as_stack(A, "A", 3)
+    x0 = _as_stack(x0, "x0", 2)
+    C = _as_stack(C, "C", 3)
+    S, n, _ = A.shape
+    if x0.shape != (S, n):
+        raise ValueError(f"x0 must have shape {(S, n)}, got {x0.shape}")
+    if C.shape[0] != S or C.shape[2] != n:
+        raise ValueError(f"C must have shape ({S}, p, {n}), got {C.shape}")
+    dt = time_step(t)
+    nt = np.asarray(t).size
+    p = C.shape[1]
+    if propagator is None:
+        Phi = propagator_batch(A, dt)
+    else:
+        Phi = _as_stack(propagator, "propagator", 3)
+        if Phi.shape != A.shape:
+            raise ValueError(f"propagator must have shape {A.shape}, got {Phi.shape}")
+
+    L = _block_length(nt, p, n)
+    nblocks = -(-nt // L)
+    # (C Phi^j)^T = Phi^T^j C^T, j = 0..L-1, stored as (S, p, n, L)
+    PT = np.ascontiguousarray(np.swapaxes(Phi, 1, 2))
+    CPT = np.empty((S, p, n, L))
+    cur = np.ascontiguousarray(np.swapaxes(C, 1, 2))  # (S, n, p)
+    for j in range(L):
+        CPT[:, :, :, j] = np.swapaxes(cur, 1, 2)
+        if j + 1 < L:
+            cur = PT @ cur
+    # Phi^L by repeated squaring (L is a power of two)
+    PhiL = Phi
+    for _ in range(int(np.log2(L))):
+        PhiL = PhiL @ PhiL
+    # block states x_{qL}, q = 0..nblocks-1, stored as (S, nblocks, n)
+    XT = np.empty((S, nblocks, n))
+    XT[:, 0] = x0
+    for q in range(1, nblocks):
+        XT[:, q] = np.einsum("sij,sj->si", PhiL, XT[:, q - 1])
+    # y[s, i, qL + j] = sum_k XT[s, q, k] CPT[s, i, k, j]: time-ordered (q, j) layout
+    Y = np.empty((S, p, nblocks, L))
+    for i in range(p):
+        np.matmul(XT, CPT[:, i], out=Y[:, i])
+    return Y.reshape(S, p, nblocks * L)[:, :, :nt]
+
+
+def impulse_response_batch(
+    A: ArrayLike,
+    B: ArrayLike,
+    C: ArrayLike,
+    t: ArrayLike,
+    *,
+    magnitude: float = 1.0,
+    propagator: ArrayLike | None = None,
+) -> NDArray[np.float64]:
+    """Impulse responses of a stack of single-input models.
+
+    Parameters
+    ----------
+    A : array_like, shape (S, n, n)
+        State matrices.
+    B : array_like, shape (S, n)
+        Input columns of the impulsive input.
+    C : array_like, shape (S, p, n)
+        Output matrices.
+    t : array_like, shape (nt,)
+        Uniform time grid starting at 0.
+    magnitude : float, optional
+        Impulse (input units times seconds), default 1.
+    propagator : array_like, shape (S, n, n), optional
+        ``expm(A dt)`` if already computed.
+
+    Returns
+    -------
+    ndarray, shape (S, p, nt)
+        ``C expm(A t_k) B magnitude``; the Dirac of a feedthrough is omitted.
+    """
+    B = _as_stack(B, "B", 2)
+    return initial_response_batch(A, B * float(magnitude), C, t, propagator=propagator)
+
+
+def _check_sys(sys: control.StateSpace, name: str = "sys") -> None:
+    if not isinstance(sys, control.StateSpace):
+        raise TypeError(f"{name} must be a control.StateSpace, got {type(sys).__name__}")
+    if sys.isdtime(strict=True):
+        raise ValueError(f"{name} must be a continuous-time model (dt = 0)")
+
+
+def impulse_response(
+    sys: control.StateSpace, t: ArrayLike, *, input: int = 0, magnitude: float = 1.0
+) -> NDArray[np.float64]:
+    """Impulse response of a continuous-time state-space model.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time model.
+    t : array_like, shape (nt,)
+        Uniform time grid starting at 0.
+    input : int, optional
+        Index of the impulsive input (default 0).
+    magnitude : float, optional
+        Impulse (input units times seconds), default 1.
+
+    Returns
+    -------
+    ndarray, shape (n_outputs, nt)
+        Exact samples of ``C expm(A t) B[:, input] magnitude`` (the Dirac of
+        the feedthrough at ``t = 0`` is not represented).
+    """
+    _check_sys(sys)
+    if not 0 <= int(input) < sys.ninputs:
+        raise ValueError(f"input must be in [0, {sys.ninputs}), got {input}")
+    A, B, C = (np.asarray(M, dtype=float) for M in (sys.A, sys.B, sys.C))
+    if A.shape[0] == 0:
+        return np.zeros((sys.noutputs, np.asarray(t).size))
+    return impulse_response_batch(A[None], B[None, :, int(input)], C[None], t, magnitude=magnitude)[0]
+
+
+def initial_response(sys: control.StateSpace, t: ArrayLike, x0: ArrayLike) -> NDArray[np.float64]:
+    """Free response ``C expm(A t) x0`` of a continuous-time model.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time model.
+    t : array_like, shape (nt,)
+        Uniform time grid starting at 0.
+    x0 : array_like, shape (n_states,)
+        Initial state.
+
+    Returns
+    -------
+    ndarray, shape (n_outputs, nt)
+    """
+    _check_sys(sys)
+    x0 = np.asarray(x0, dtype=float).reshape(-1)
+    if x0.size != sys.nstates:
+        raise ValueError(f"x0 must have {sys.nstates} entries, got {x0.size}")
+    A, C = np.asarray(sys.A, dtype=float), np.asarray(sys.C, dtype=float)
+    return initial_response_batch(A[None], x0[None], C[None], t)[0]
+
+
+def _resolvent_eig(A, B, C, D, w, cond_max):
+    """Batched C (jwI - A)^-1 B + D; returns (G, bad) with bad samples flagged."""
+    lam, V = np.linalg.eig(A)  # (S, n), (S, n, n)
+    cond = np.linalg.cond(V)
+    bad = ~np.isfinite(cond) | (cond > cond_max)
+    G = np.zeros((A.shape[0], C.shape[1], B.shape[2], w.size), dtype=complex)
+    good = np.flatnonzero(~bad)
+    if good.size:
+        Vg = V[good]
+        CV = C[good] @ Vg  # (g, p, n)
+        ViB = np.linalg.solve(Vg, B[good].astype(complex))  # (g, n, m)
+        R = 1.0 / (1j * w[None, None, :] - lam[good][:, :, None])  # (g, n, nw)
+        # G[g, p, m, k] = sum_i CV[g,p,i] ViB[g,i,m] R[g,i,k]
+        G[good] = np.einsum("gpi,gim,gik->gpmk", CV, ViB, R, optimize=True) + D[good][..., None]
+    return G, bad
+
+
+def _resolvent_solve(A, B, C, D, w):
+    S, n, _ = A.shape
+    G = np.empty((S, C.shape[1], B.shape[2], w.size), dtype=complex)
+    eye = np.eye(n)
+    for k, wk in enumerate(w):  # loop over frequencies only; batched over samples
+        X = np.linalg.solve(1j * wk * eye - A, B.astype(complex))
+        G[..., k] = C @ X + D
+    return G
+
+
+def frequency_response_batch(
+    A: ArrayLike,
+    B: ArrayLike,
+    C: ArrayLike,
+    D: ArrayLike,
+    w: ArrayLike,
+    *,
+    cond_max: float = 1e8,
+) -> NDArray[np.complex128]:
+    """Frequency responses ``C (j w I - A)^-1 B + D`` of a stack of models.
+
+    Parameters
+    ----------
+    A, B, C, D : array_like, shapes (S, n, n), (S, n, m), (S, p, n), (S, p, m)
+        State-space matrices, samples first.
+    w : array_like, shape (nw,)
+        Angular frequencies (rad/s).
+    cond_max : float, optional
+        Samples whose eigenvector matrix has a condition number above this are
+        computed by a direct solve per frequency instead of the diagonal form.
+
+    Returns
+    -------
+    ndarray, complex, shape (S, p, m, nw)
+    """
+    A = _as_stack(A, "A", 3)
+    B = _as_stack(B, "B", 3)
+    C = _as_stack(C, "C", 3)
+    D = _as_stack(D, "D", 3)
+    w = np.asarray(w, dtype=float).reshape(-1)
+    S, n, _ = A.shape
+    if B.shape[:2] != (S, n) or C.shape[0] != S or C.shape[2] != n:
+        raise ValueError("A, B, C have inconsistent shapes")
+    if D.shape != (S, C.shape[1], B.shape[2]):
+        raise ValueError(f"D must have shape {(S, C.shape[1], B.shape[2])}, got {D.shape}")
+    G, bad = _resolvent_eig(A, B, C, D, w, cond_max)
+    if bad.any():
+        idx = np.flatnonzero(bad)
+        G[idx] = _resolvent_solve(A[idx], B[idx], C[idx], D[idx], w)
+    return G
+
+
+def frequency_response(sys: control.StateSpace, w: ArrayLike) -> NDArray[np.complex128]:
+    """Frequency response of a continuous-time state-space model.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time model.
+    w : array_like, shape (nw,)
+        Angular frequencies (rad/s).
+
+    Returns
+    -------
+    ndarray, complex, shape (n_outputs, n_inputs, nw)
+        ``C (j w I - A)^-1 B + D``.
+    """
+    _check_sys(sys)
+    w = np.asarray(w, dtype=float).reshape(-1)
+    D = np.asarray(sys.D, dtype=float)
+    if sys.nstates == 0:
+        return np.repeat(D[..., None].astype(complex), w.size, axis=-1)
+    mats = [np.asarray(M, dtype=float)[None] for M in (sys.A, sys.B, sys.C, sys.D)]
+    return frequency_response_batch(*mats, w)[0]
+
+
+def spectral_abscissa_batch(A: ArrayLike) -> NDArray[np.float64]:
+    """Largest real part of the eigenvalues of each matrix of a stack.
+
+    Parameters
+    ----------
+    A : array_like, shape (S, n, n)
+
+    Returns
+    -------
+    ndarray, shape (S,)
+        ``max Re eig(A[s])``; a model is asymptotically stable iff it is < 0.
+    """
+    A = _as_stack(A, "A", 3)
+    return np.linalg.eigvals(A).real.max(axis=-1)
+
+
+def hinf_norm_grid_batch(
+    A: ArrayLike,
+    B: ArrayLike,
+    C: ArrayLike,
+    D: ArrayLike,
+    w: ArrayLike,
+    *,
+    refine: int = 2,
+    refine_points: int = 41,
+    eig: tuple | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Frequency-grid estimate (a lower bound) of the H-infinity norm, batched.
+
+    The largest singular value is evaluated on the grid ``w`` augmented, per
+    sample, with the imaginary parts of its poles (where lightly damped peaks
+    sit), then refined ``refine`` times on a local grid around each sample's
+    peak. The result is a lower bound of the exact norm and converges to it
+    as the grid is refined; it is meant for Monte Carlo statistics, and the
+    exact (Hamiltonian) norm is the reference for individual models.
+
+    Parameters
+    ----------
+    A, B, C, D : array_like, shapes (S, n, n), (S, n, m), (S, p, n), (S, p, m)
+        Stable models (the norm of an unstable model is reported as inf).
+    w : array_like, shape (nw,)
+        Base grid of angular frequencies (rad/s), positive.
+    refine : int, optional
+        Number of local refinement passes.
+    refine_points : int, optional
+        Points of each local grid.
+    eig : tuple, optional
+        ``(lam, V, cond)`` from :func:`eig_batch` if already computed.
+
+    Returns
+    -------
+    norm : ndarray, shape (S,)
+        Estimated ``max_w sigma_max(G(j w))`` (inf for unstable samples).
+    w_peak : ndarray, shape (S,)
+        Frequency of the estimated peak (rad/s).
+    """
+    A = _as_stack(A, "A", 3)
+    B = _as_stack(B, "B", 3)
+    C = _as_stack(C, "C", 3)
+    D = _as_stack(D, "D", 3)
+    w = np.unique(np.abs(np.asarray(w, dtype=float).reshape(-1)))
+    S = A.shape[0]
+    lam_, V, _ = eig_batch(A) if eig is None else eig
+    unstable = lam_.real.max(axis=-1) >= 0
+    # per-sample augmentation with the pole frequencies (same count for all samples)
+    wp = np.sort(np.abs(lam_.imag), axis=-1)  # (S, n)
+
+    def sigma_max(G):  # G (S, p, m, k) -> (S, k)
+        p, m = G.shape[1], G.shape[2]
+        if p == 1 or m == 1:
+            return np.sqrt(np.sum(np.abs(G) ** 2, axis=(1, 2)))
+        return np.linalg.svd(np.moveaxis(G, -1, 1), compute_uv=False)[..., 0]
+
+    CV = C @ V
+    ViB = np.linalg.solve(V, B.astype(complex))
+
+    def eval_grid(Wg):  # Wg (S, k) per-sample grids
+        R = 1.0 / (1j * Wg[:, None, :] - lam_[:, :, None])
+        G = np.einsum("spi,sim,sik->spmk", CV, ViB, R, optimize=True) + D[..., None]
+        return sigma_max(G)
+
+    base = np.broadcast_to(w, (S, w.size))
+    Wg = np.concatenate([base, wp], axis=1)
+    vals = eval_grid(Wg)
+    k = np.argmax(vals, axis=1)
+    best = vals[np.arange(S), k]
+    wbest = Wg[np.arange(S), k]
+    # local refinement around the peak
+    allw = np.sort(Wg, axis=1)
+    for _ in range(int(refine)):
+        pos = np.sum(allw < wbest[:, None], axis=1)
+        lo = allw[np.arange(S), np.clip(pos - 1, 0, allw.shape[1] - 1)]
+        hi = allw[np.arange(S), np.clip(pos + 1, 0, allw.shape[1] - 1)]
+        lo = np.minimum(lo, wbest)
+        hi = np.maximum(hi, wbest)
+        frac = np.linspace(0.0, 1.0, int(refine_points))
+        Wl = lo[:, None] + (hi - lo)[:, None] * frac[None, :]
+        vl = eval_grid(Wl)
+        kl = np.argmax(vl, axis=1)
+        better = vl[np.arange(S), kl] > best
+        best = np.where(better, vl[np.arange(S), kl], best)
+        wbest = np.where(better, Wl[np.arange(S), kl], wbest)
+        allw = np.sort(Wl, axis=1)
+    # also the limit w -> infinity (feedthrough)
+    dinf = sigma_max(D[..., None])[:, 0]
+    best = np.maximum(best, dinf)
+    best = np.where(unstable, np.inf, best)
+    return best, wbest

@@ -1,0 +1,468 @@
+"""Modal state-space models, closed loops and generalized plants.
+
+The modal equations of the beam (paper Eqs. 21-24),
+
+.. math:: \\ddot\\eta_i + 2\\zeta_i\\omega_i\\dot\\eta_i + \\omega_i^2\\eta_i
+          = b_{a,i} V + b_{f,i} f, \\qquad
+          y = \\sum_i c_{y,i}\\eta_i, \\qquad v_s = \\sum_i c_{s,i}\\eta_i ,
+
+become a :class:`control.StateSpace` with states
+``[eta_1, eta_1_dot, ..., eta_m, eta_m_dot]``, inputs ``['V', 'f']``
+(actuator volts, disturbance newtons) and outputs ``['y', 'v_s']`` (tip
+deflection in metres, sensor volts). The *full-order* model keeps every
+flexural mode the finite-element model gives; the *reduced* model the first
+``reduction.modes``.
+
+Generalized plants for the H-infinity designs
+---------------------------------------------
+The paper's criterion (Eq. 39) penalises only the deflection ``y`` and the
+measurement carries no noise. The resulting problem is singular in both
+directions (``D12 = 0``, ``D21 = 0``): its infimum is approached only by
+controllers whose gain grows without bound. Two regularising channels make it
+regular, with a physical meaning:
+
+* **control effort** ``z_V = rho * V`` with ``rho = effort_weight`` in m/V:
+  one volt of actuator voltage costs as much as ``rho`` metres of tip
+  deflection;
+* **sensor noise** ``v_meas = v_s + nu * n`` with ``nu = noise_weight`` in
+  volts: a unit of the normalised noise input ``n`` weighs as much as one
+  newton of tip force, and enters the sensor as ``nu`` volts.
+
+The nominal plant (:func:`nominal_plant`) has ``w = [f, n]``, ``u = V``,
+``z = [y, z_V]`` and measurement ``v_meas``; the robust plant
+(:func:`robust_plant`) prepends the uncertainty channels of the LFT model
+(:mod:`piezofgm.lft`) and of the truncation weights ``e(s)``
+(:mod:`piezofgm.errorbound`).
+
+Sign convention: as :func:`control.hinfsyn` and ``P.lft(K)``, positive
+feedback ``V = K v_meas``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import control
+import numpy as np
+import xarray as xr
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "INPUTS",
+    "OUTPUTS",
+    "select_modes",
+    "modal_matrices",
+    "modal_state_space",
+    "closed_loop",
+    "spectral_abscissa",
+    "is_stable",
+    "nominal_plant",
+    "robust_plant",
+    "statespace_to_dataset",
+    "statespace_from_dataset",
+]
+
+#: Input names of the beam models: actuator voltage (V), tip force (N).
+INPUTS = ("V", "f")
+#: Output names of the beam models: tip deflection (m), sensor voltage (V).
+OUTPUTS = ("y", "v_s")
+
+_UNITS_IN = {"V": "V", "f": "N", "n": "1"}
+_UNITS_OUT = {"y": "m", "v_s": "V", "V": "V", "z_V": "m", "v_meas": "V"}
+
+
+def select_modes(n_modes: int, modes: int | Sequence[int] | None) -> NDArray[np.intp]:
+    """0-based indices of the modes a model keeps.
+
+    Parameters
+    ----------
+    n_modes : int
+        Number of modes available.
+    modes : None, int or sequence of int
+        ``None``: all modes; an int ``m``: the first ``m``; a sequence: those
+        0-based indices (unique, in range).
+
+    Returns
+    -------
+    ndarray of int
+        The selected indices.
+
+    Raises
+    ------
+    ValueError
+        If ``modes`` asks for modes that do not exist.
+    """
+    if modes is None:
+        return np.arange(n_modes)
+    if isinstance(modes, (int, np.integer)):
+        if not 1 <= int(modes) <= n_modes:
+            raise ValueError(f"modes must be in 1..{n_modes}, got {modes}")
+        return np.arange(int(modes))
+    idx = np.asarray(list(modes), dtype=np.intp)
+    if idx.ndim != 1 or idx.size == 0:
+        raise ValueError("modes must be a non-empty sequence of indices")
+    if np.any(idx < 0) or np.any(idx >= n_modes) or np.unique(idx).size != idx.size:
+        raise ValueError(f"modes must be unique indices in 0..{n_modes - 1}, got {list(idx)}")
+    return idx
+
+
+def modal_matrices(
+    omega: ArrayLike,
+    zeta: ArrayLike,
+    b_actuator: ArrayLike,
+    b_force: ArrayLike,
+    c_output: ArrayLike,
+    c_sensor: ArrayLike,
+) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """State-space matrices of decoupled second-order modes (paper Eqs. 23-24).
+
+    Parameters
+    ----------
+    omega : array_like, shape (m,)
+        Natural frequencies (rad/s), > 0.
+    zeta : array_like, shape (m,)
+        Damping ratios, >= 0.
+    b_actuator, b_force : array_like, shape (m,)
+        Modal input per actuator volt and per newton of disturbance force.
+    c_output, c_sensor : array_like, shape (m,)
+        Tip deflection (m) and sensor voltage (V) per unit modal coordinate.
+
+    Returns
+    -------
+    A : ndarray, shape (2m, 2m)
+        Block diagonal, ``A_i = [[0, 1], [-omega_i^2, -2 zeta_i omega_i]]``.
+    B : ndarray, shape (2m, 2)
+        Columns ``V``, ``f``.
+    C : ndarray, shape (2, 2m)
+        Rows ``y``, ``v_s``.
+    D : ndarray, shape (2, 2)
+        Zero.
+    """
+    arrs = [np.atleast_1d(np.asarray(a, dtype=float)) for a in
+            (omega, zeta, b_actuator, b_force, c_output, c_sensor)]
+    m = arrs[0].size
+    names = ("omega", "zeta", "b_actuator", "b_force", "c_output", "c_sensor")
+    for name, a in zip(names, arrs):
+        if a.shape != (m,):
+            raise ValueError(f"{name} must have shape ({m},), got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{name} must be finite")
+    w, z, ba, bf, cy, cs = arrs
+    if np.any(w <= 0):
+        raise ValueError("omega must be > 0")
+    if np.any(z < 0):
+        raise ValueError("zeta must be >= 0")
+    A = np.zeros((2 * m, 2 * m))
+    B = np.zeros((2 * m, 2))
+    C = np.zeros((2, 2 * m))
+    for i in range(m):
+        r = 2 * i
+        A[r, r + 1] = 1.0
+        A[r + 1, r] = -w[i] ** 2
+        A[r + 1, r + 1] = -2.0 * z[i] * w[i]
+        B[r + 1, 0] = ba[i]
+        B[r + 1, 1] = bf[i]
+        C[0, r] = cy[i]
+        C[1, r] = cs[i]
+    return A, B, C, np.zeros((2, 2))
+
+
+def _state_names(idx: Sequence[int]) -> list[str]:
+    names = []
+    for i in idx:
+        names += [f"eta_{i + 1}", f"eta_{i + 1}_dot"]
+    return names
+
+
+def modal_state_space(modal: Any, modes: int | Sequence[int] | None = None) -> control.StateSpace:
+    """Modal state-space model of the beam with named signals.
+
+    Parameters
+    ----------
+    modal : ModalResult
+        Modal database (:class:`piezofgm.modal.ModalResult` or any object with
+        the attributes ``omega``, ``damping_ratios``, ``b_actuator``,
+        ``b_force``, ``c_output``, ``c_sensor``).
+    modes : None, int or sequence of int, optional
+        ``None`` (default): all modes (the full-order model); ``m``: the first
+        ``m`` modes (the reduced model); a sequence: those 0-based indices.
+
+    Returns
+    -------
+    control.StateSpace
+        States ``eta_k, eta_k_dot`` (k the 1-based mode number), inputs
+        ``['V', 'f']``, outputs ``['y', 'v_s']``.
+    """
+    omega = np.asarray(modal.omega, dtype=float)
+    idx = select_modes(omega.size, modes)
+    A, B, C, D = modal_matrices(
+        omega[idx],
+        np.asarray(modal.damping_ratios, dtype=float)[idx],
+        np.asarray(modal.b_actuator, dtype=float)[idx],
+        np.asarray(modal.b_force, dtype=float)[idx],
+        np.asarray(modal.c_output, dtype=float)[idx],
+        np.asarray(modal.c_sensor, dtype=float)[idx],
+    )
+    return control.ss(A, B, C, D, inputs=list(INPUTS), outputs=list(OUTPUTS),
+                      states=_state_names(idx), name=f"beam_{idx.size}_modes")
+
+
+def _index(labels: Sequence[str], name: str, what: str, sysname: str) -> int:
+    labels = list(labels)
+    if name not in labels:
+        raise ValueError(f"{sysname} has no {what} named {name!r} (has {labels})")
+    return labels.index(name)
+
+
+def closed_loop(G: control.StateSpace, K: control.StateSpace) -> control.StateSpace:
+    """Beam model in feedback with an output-feedback controller.
+
+    The controller reads the sensor voltage and drives the actuator,
+    ``V = K v_s`` (positive feedback, the convention of ``P.lft(K)``).
+
+    Parameters
+    ----------
+    G : control.StateSpace
+        Beam model with inputs ``'V'``, ``'f'`` and outputs ``'y'``, ``'v_s'``
+        (as :func:`modal_state_space`); a feedthrough is allowed.
+    K : control.StateSpace
+        SISO controller (continuous time).
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``['f']``, outputs ``['y', 'V']``, states of ``G`` then of
+        ``K``.
+
+    Raises
+    ------
+    ValueError
+        If ``K`` is not SISO, a signal is missing, or the loop is ill-posed
+        (``1 - D_K D_{v_s V}`` singular).
+    """
+    if K.ninputs != 1 or K.noutputs != 1:
+        raise ValueError(f"K must be SISO, got {K.noutputs}x{K.ninputs}")
+    if not (G.isctime() and K.isctime()):
+        raise ValueError("G and K must be continuous-time systems")
+    iV = _index(G.input_labels, "V", "input", "G")
+    i_f = _index(G.input_labels, "f", "input", "G")
+    iy = _index(G.output_labels, "y", "output", "G")
+    isn = _index(G.output_labels, "v_s", "output", "G")
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (G.A, G.B, G.C, G.D))
+    Ak, Bk, Ck, Dk = (np.asarray(M, dtype=float) for M in (K.A, K.B, K.C, K.D))
+    nk = Ak.shape[0]
+    Bv, Bf = B[:, [iV]], B[:, [i_f]]
+    Cy, Cs = C[[iy], :], C[[isn], :]
+    Dsv, Dsf = D[isn, iV], D[isn, i_f]
+    Dyv, Dyf = D[iy, iV], D[iy, i_f]
+    dk = float(Dk[0, 0]) if Dk.size else 0.0
+    den = 1.0 - dk * Dsv
+    if abs(den) < 1e-12:
+        raise ValueError("closed loop is ill-posed: 1 - D_K * D_(v_s,V) = 0")
+    # V = Ck xk + dk (Cs x + Dsv V + Dsf f)  =>  V = (Ck xk + dk Cs x + dk Dsf f) / den
+    Vx, Vk, Vf = dk * Cs / den, Ck / den, dk * Dsf / den
+    # v_s = Cs x + Dsv V + Dsf f
+    sx, sk, sf = Cs + Dsv * Vx, Dsv * Vk, Dsf + Dsv * Vf
+    Acl = np.block([[A + Bv @ Vx, Bv @ Vk], [Bk @ sx, Ak + Bk @ sk]])
+    Bcl = np.vstack([Bf + Bv * Vf, Bk * sf])
+    Ccl = np.vstack([np.hstack([Cy + Dyv * Vx, Dyv * Vk]), np.hstack([Vx, Vk])])
+    Dcl = np.array([[Dyf + Dyv * Vf], [Vf]])
+    states = list(G.state_labels) + [f"xK_{j + 1}" for j in range(nk)]
+    return control.ss(Acl, Bcl.reshape(-1, 1), Ccl, Dcl.reshape(2, 1),
+                      inputs=["f"], outputs=["y", "V"], states=states, name="closed_loop")
+
+
+def spectral_abscissa(sys: control.StateSpace) -> float:
+    """Largest real part of the eigenvalues of ``sys.A`` (``-inf`` if no states)."""
+    A = np.asarray(sys.A, dtype=float)
+    if A.size == 0:
+        return -np.inf
+    return float(np.max(np.linalg.eigvals(A).real))
+
+
+def is_stable(sys: control.StateSpace, tol: float = 0.0) -> bool:
+    """True if every eigenvalue of ``sys.A`` has real part ``< -tol``."""
+    return spectral_abscissa(sys) < -tol
+
+
+def nominal_plant(
+    G: control.StateSpace, effort_weight: float, noise_weight: float
+) -> control.StateSpace:
+    """Generalized plant of the nominal H-infinity design.
+
+    ``w = [f, n]``, ``u = V``; ``z = [y, effort_weight * V]``; measurement
+    ``v_meas = v_s + noise_weight * n``.
+
+    Parameters
+    ----------
+    G : control.StateSpace
+        Beam model with inputs ``'V'``, ``'f'`` and outputs ``'y'``, ``'v_s'``.
+    effort_weight : float
+        ``rho`` (m/V), > 0: weight of the actuator voltage in ``z``.
+    noise_weight : float
+        ``nu`` (V), > 0: sensor-noise gain.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``['f', 'n', 'V']``, outputs ``['y', 'z_V', 'v_meas']``
+        (measurement and control last, as :func:`control.hinfsyn` expects:
+        ``nmeas = ncon = 1``).
+    """
+    return robust_plant_from_parts(
+        A=np.asarray(G.A, float), B=np.asarray(G.B, float), C=np.asarray(G.C, float),
+        D=np.asarray(G.D, float), inputs=list(G.input_labels), outputs=list(G.output_labels),
+        n_delta=0, effort_weight=effort_weight, noise_weight=noise_weight,
+        states=list(G.state_labels), name="nominal_plant",
+    )
+
+
+def robust_plant(
+    M: control.StateSpace, n_delta: int, effort_weight: float, noise_weight: float
+) -> control.StateSpace:
+    """Generalized plant of the robust design from an uncertain model.
+
+    Parameters
+    ----------
+    M : control.StateSpace
+        Uncertain beam model (the ``M`` of :class:`piezofgm.lft.UncertainModel`):
+        its first ``n_delta`` inputs/outputs are the uncertainty channels
+        ``w_delta``/``z_delta``, then inputs ``'V'``, ``'f'`` and outputs
+        ``'y'``, ``'v_s'``.
+    n_delta : int
+        Number of uncertainty channels (sum of the block sizes).
+    effort_weight, noise_weight : float
+        As in :func:`nominal_plant`.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``[w_delta..., 'f', 'n', 'V']``, outputs
+        ``[z_delta..., 'y', 'z_V', 'v_meas']`` (the layout of
+        ``robust_hinfsyn_lmi``: uncertainty channels first, then performance,
+        then measurement/control; ``nmeas = ncon = 1``).
+    """
+    return robust_plant_from_parts(
+        A=np.asarray(M.A, float), B=np.asarray(M.B, float), C=np.asarray(M.C, float),
+        D=np.asarray(M.D, float), inputs=list(M.input_labels), outputs=list(M.output_labels),
+        n_delta=n_delta, effort_weight=effort_weight, noise_weight=noise_weight,
+        states=list(M.state_labels), name="robust_plant",
+    )
+
+
+def robust_plant_from_parts(
+    *, A, B, C, D, inputs, outputs, n_delta, effort_weight, noise_weight, states, name
+) -> control.StateSpace:
+    """Assemble a generalized plant (shared by :func:`nominal_plant`, :func:`robust_plant`)."""
+    if not (np.isfinite(effort_weight) and effort_weight > 0):
+        raise ValueError(f"effort_weight must be > 0, got {effort_weight}")
+    if not (np.isfinite(noise_weight) and noise_weight > 0):
+        raise ValueError(f"noise_weight must be > 0, got {noise_weight}")
+    if not 0 <= n_delta <= min(len(inputs), len(outputs)) - 2:
+        raise ValueError(f"n_delta must be in 0..{min(len(inputs), len(outputs)) - 2}")
+    iV = _index(inputs, "V", "input", name)
+    i_f = _index(inputs, "f", "input", name)
+    iy = _index(outputs, "y", "output", name)
+    isn = _index(outputs, "v_s", "output", name)
+    dl = list(range(n_delta))
+    nx = A.shape[0]
+    # inputs: [w_delta, f, n, V]
+    Bp = np.hstack([B[:, dl], B[:, [i_f]], np.zeros((nx, 1)), B[:, [iV]]])
+    rows_C = [C[dl, :], C[[iy], :], np.zeros((1, nx)), C[[isn], :]]
+    Cp = np.vstack(rows_C)
+
+    def drow(i):
+        return np.hstack([D[[i], :][:, dl], D[[i], [i_f]].reshape(1, 1), np.zeros((1, 1)),
+                          D[[i], [iV]].reshape(1, 1)])
+
+    Dd = np.hstack([D[np.ix_(dl, dl)], D[dl, :][:, [i_f]], np.zeros((n_delta, 1)),
+                    D[dl, :][:, [iV]]]) if n_delta else np.zeros((0, n_delta + 3))
+    Dy = drow(iy)
+    Dz = np.zeros((1, n_delta + 3))
+    Dz[0, -1] = effort_weight
+    Ds = drow(isn)
+    Ds[0, n_delta + 1] = noise_weight
+    Dp = np.vstack([Dd, Dy, Dz, Ds])
+    return control.ss(A, Bp, Cp, Dp,
+                      inputs=[inputs[i] for i in dl] + ["f", "n", "V"],
+                      outputs=[outputs[i] for i in dl] + ["y", "z_V", "v_meas"],
+                      states=states, name=name)
+
+
+def statespace_to_dataset(sys: control.StateSpace, name: str) -> xr.Dataset:
+    """Store a state-space model as four NetCDF-ready variables.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time model.
+    name : str
+        Prefix of the variables ``{name}_A``, ``{name}_B``, ``{name}_C``,
+        ``{name}_D`` (dims ``{name}_state``, ``{name}_input``,
+        ``{name}_output``, and ``{name}_state_col`` for the columns of ``A``;
+        the signal names are the coordinates).
+
+    Returns
+    -------
+    xarray.Dataset
+        With ``units`` and ``long_name`` on every variable and coordinate.
+    """
+    if not sys.isctime():
+        raise ValueError("only continuous-time systems are stored")
+    sd, idim, odim = f"{name}_state", f"{name}_input", f"{name}_output"
+    sd2 = f"{name}_state_col"
+    ins, outs, sts = list(sys.input_labels), list(sys.output_labels), list(sys.state_labels)
+    coords = {
+        sd: (sd, np.array(sts, dtype=str), {"units": "1", "long_name": f"states of {name}"}),
+        sd2: (sd2, np.array(sts, dtype=str),
+              {"units": "1", "long_name": f"states of {name} (column index of the state matrix)"}),
+        idim: (idim, np.array(ins, dtype=str), {"units": "1", "long_name": f"inputs of {name}"}),
+        odim: (odim, np.array(outs, dtype=str), {"units": "1", "long_name": f"outputs of {name}"}),
+    }
+    unit_note = ("signal units: inputs " + ", ".join(f"{s} [{_UNITS_IN.get(s, '?')}]" for s in ins)
+                 + "; outputs " + ", ".join(f"{s} [{_UNITS_OUT.get(s, '?')}]" for s in outs))
+    ds = xr.Dataset(
+        {
+            f"{name}_A": ((sd, sd2), np.asarray(sys.A, float),
+                          {"units": "1/s (mixed by state)", "long_name": f"state matrix of {name}"}),
+            f"{name}_B": ((sd, idim), np.asarray(sys.B, float),
+                          {"units": "mixed (state/s per input)", "long_name": f"input matrix of {name}"}),
+            f"{name}_C": ((odim, sd), np.asarray(sys.C, float),
+                          {"units": "mixed (output per state)", "long_name": f"output matrix of {name}"}),
+            f"{name}_D": ((odim, idim), np.asarray(sys.D, float),
+                          {"units": "mixed (output per input)", "long_name": f"feedthrough of {name}",
+                           "comment": unit_note}),
+        },
+        coords=coords,
+    )
+    return ds
+
+
+def statespace_from_dataset(ds: xr.Dataset, name: str) -> control.StateSpace:
+    """Read back a model written by :func:`statespace_to_dataset`.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Dataset holding ``{name}_A`` ... ``{name}_D``.
+    name : str
+        Prefix used when writing.
+
+    Returns
+    -------
+    control.StateSpace
+        With the stored signal names.
+    """
+    missing = [f"{name}_{m}" for m in "ABCD" if f"{name}_{m}" not in ds]
+    if missing:
+        raise KeyError(f"dataset lacks {missing}")
+    A, B, C, D = (np.asarray(ds[f"{name}_{m}"].values, float) for m in "ABCD")
+    nx = A.shape[0]
+    A = A.reshape(nx, nx)
+    B = B.reshape(nx, D.shape[1])
+    C = C.reshape(D.shape[0], nx)
+    kw = dict(inputs=[str(s) for s in ds[f"{name}_input"].values],
+              outputs=[str(s) for s in ds[f"{name}_output"].values])
+    if nx:
+        kw["states"] = [str(s) for s in ds[f"{name}_state"].values]
+    return control.ss(A, B, C, D, name=name, **kw)

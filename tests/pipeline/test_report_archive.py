@@ -1,0 +1,120 @@
+"""The HTML report, and the archive with its manifest and provenance."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import re
+import tarfile
+
+import pytest
+import xarray as xr
+from conftest import ROOT, artifacts, copy_run, read_config, run_snakemake
+
+pytestmark = pytest.mark.pipeline
+
+
+def _archive_module(wd):
+    spec = importlib.util.spec_from_file_location("archive", wd / "workflow" / "scripts" / "archive.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="module")
+def built(tiny_run, tmp_path_factory):
+    return copy_run(tiny_run, tmp_path_factory.mktemp("report") / "wf")
+
+
+def test_every_netcdf_carries_provenance_units_and_long_names(tiny_run):
+    files = artifacts(tiny_run)
+    assert files
+    for rel in files:
+        with xr.open_dataset(tiny_run / "results" / rel) as ds:
+            for attr in ("Conventions", "title", "source", "config", "package_versions", "git_revision"):
+                assert ds.attrs.get(attr), f"{rel}: no {attr}"
+            json.loads(ds.attrs["config"])
+            assert "numpy" in json.loads(ds.attrs["package_versions"])
+            for name, var in {**ds.data_vars, **ds.coords}.items():
+                assert "units" in var.attrs and "long_name" in var.attrs, f"{rel}: {name}"
+
+
+def test_every_table_has_a_provenance_sidecar(tiny_run):
+    tables = [p for p in (tiny_run / "results").rglob("*.csv")]
+    for csv in tables:
+        side = csv.with_name(csv.name + ".provenance.json")
+        assert side.exists(), f"{csv.name} has no provenance sidecar"
+        prov = json.loads(side.read_text())
+        for key in ("title", "source", "config", "package_versions", "git_revision"):
+            assert key in prov, f"{side.name}: no {key}"
+
+
+def test_no_wall_clock_time_or_host_name_in_artifacts(tiny_run):
+    import socket
+
+    host = socket.gethostname()
+    stamp = re.compile(rb"20[0-9]{2}-[01][0-9]-[0-3][0-9][T ][0-2][0-9]:[0-5][0-9]")
+    for p in (tiny_run / "results").rglob("*"):
+        if p.is_file() and p.suffix in {".nc", ".csv", ".md", ".json"} and "benchmarks" not in p.parts:
+            data = p.read_bytes()
+            assert not stamp.search(data), f"{p.name} holds a timestamp"
+            assert host.encode() not in data or len(host) < 4, f"{p.name} holds the host name"
+
+
+def test_report_has_every_figure_and_table_with_its_caption(built):
+    run_snakemake(built, "--report", "results/report.html")
+    html = (built / "results" / "report.html").read_text(errors="replace")
+    figures = sorted({p.stem for p in (built / "results" / "figures").glob("fig*.png")})
+    assert figures, "no figures built"
+    for fig in figures:
+        assert f"{fig}.png" in html, f"{fig} is not in the report"
+    for table in sorted(p.name for p in (built / "results" / "tables").glob("*.csv")):
+        assert table in html, f"{table} is not in the report"
+    assert "Driven by" in html
+
+
+def test_archive_then_verify(built, tmp_path):
+    archive = _archive_module(built)
+    path = archive.create(built / "results", [built / "config" / "config.yaml"], tmp_path)
+    from piezofgm.config import validate_config
+
+    digest = archive.pipeline_io.config_digest(validate_config(read_config(built)))
+    assert path.name == f"piezofgm-{digest}.tar.gz"
+    assert archive.verify(path) == []
+    with tarfile.open(path) as tar:
+        names = set(tar.getnames())
+        prov = json.loads(tar.extractfile("provenance.json").read())
+    assert {"MANIFEST.sha256", "provenance.json", "config/config.yaml"} <= names
+    assert {f"results/{r}" for r in artifacts(built)} <= names
+    for key in ("package_versions", "git_revision", "platform", "archived_at"):
+        assert key in prov
+    # Through the command line too (what `make verify-archive FILE=...` runs).
+    import subprocess
+    import sys
+
+    cli = [sys.executable, str(built / "workflow" / "scripts" / "archive.py"), "verify", str(path)]
+    assert subprocess.run(cli, capture_output=True).returncode == 0
+
+
+def test_verify_detects_a_changed_member(built, tmp_path):
+    archive = _archive_module(built)
+    path = archive.create(built / "results", [built / "config" / "config.yaml"], tmp_path)
+    victim = f"results/{artifacts(built)[0]}"
+    bad = tmp_path / "tampered" / path.name
+    bad.parent.mkdir()
+    with tarfile.open(path) as src, tarfile.open(bad, "w:gz") as dst:
+        for m in src.getmembers():
+            data = src.extractfile(m).read()
+            if m.name == victim:
+                data = data[:-1] + bytes([data[-1] ^ 1])
+            import io
+
+            dst.addfile(m, io.BytesIO(data))
+    problems = archive.verify(bad)
+    assert problems == [f"{victim}: checksum mismatch"]
+
+
+def test_makefile_has_archive_targets():
+    text = (ROOT / "Makefile").read_text()
+    assert re.search(r"^archive:", text, re.M) and re.search(r"^verify-archive:", text, re.M)
+    assert "archive.py create" in text and "archive.py verify $(FILE)" in text

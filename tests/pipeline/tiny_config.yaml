@@ -1,0 +1,28 @@
+# The tiny case of the workflow tests: merged onto config/config.yaml. The
+# smallest sets of n the consistency checks allow, few samples, short
+# horizons and coarse grids, so that a full run takes seconds.
+modal:
+  n_values: [0.0, 2.0]
+  shape_points: 41
+table1:
+  n_values: [0.0]
+sweep:
+  points: 4
+simulation:
+  t_end: 20.0
+  dt: 0.05
+  w_points: 300
+control:
+  n_values: [2.0]
+  n_reference: 2.0
+  robust:
+    samples: 20
+montecarlo:
+  samples: 20
+  material_samples: 4
+figures:
+  dpi: 60
+  fig3_n: 2.0
+  fig4_n: [2.0]
+  fig8_n: [2.0]
+  fig10_n: [2.0]

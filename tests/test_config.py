@@ -1,0 +1,179 @@
+"""Configuration schema, defaults and the messages of bad configurations.
+
+The expected messages are the documented contract of piezofgm.config
+("<dotted key path> <what is wrong>"); the bad values are chosen by hand so
+that each one breaks exactly one rule of the schema or of the cross-key
+checks (config/README.md).
+"""
+
+from __future__ import annotations
+
+import copy
+import re
+from pathlib import Path
+
+import jsonschema
+import pytest
+import yaml
+
+from piezofgm.config import (
+    ConfigError,
+    default_config,
+    describe_keys,
+    flexural_mode_count,
+    resolve_config,
+    schema,
+    validate_config,
+)
+
+from bad_configs import BAD_CONFIGS, apply_edit
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def paper_config() -> dict:
+    return yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+
+
+def test_schema_is_valid_draft_2020_12():
+    jsonschema.Draft202012Validator.check_schema(schema())
+    assert schema()["$schema"].endswith("2020-12/schema")
+
+
+def test_default_config_is_the_paper_case_file():
+    assert default_config() == paper_config()
+
+
+def test_paper_config_passes_all_checks():
+    assert validate_config(paper_config()) == paper_config()
+
+
+def test_workflow_schema_is_the_package_schema():
+    linked = ROOT / "workflow" / "schemas" / "config.schema.yaml"
+    assert yaml.safe_load(linked.read_text()) == schema()
+
+
+def _walk(node, path=""):
+    """Yield (path, node) for every property of the schema (refs resolved)."""
+    root = schema()
+    while "$ref" in node:
+        target = root
+        for part in node["$ref"].lstrip("#/").split("/"):
+            target = target[part]
+        node = {**target, **{k: v for k, v in node.items() if k != "$ref"}}
+    yield path, node
+    for key, sub in node.get("properties", {}).items():
+        yield from _walk(sub, f"{path}.{key}" if path else key)
+
+
+def test_every_key_has_type_description_and_objects_are_closed():
+    for path, node in _walk(schema()):
+        assert "type" in node, path
+        if path:
+            assert node.get("description"), f"{path} has no description"
+        if node["type"] == "object":
+            assert node.get("additionalProperties") is False, path
+            assert set(node.get("required", [])) == set(node["properties"]), path
+        else:
+            assert "default" in node, f"{path} has no default"
+
+
+def test_every_key_documented_in_config_readme():
+    text = (ROOT / "config" / "README.md").read_text()
+    for row in describe_keys():
+        assert f"`{row['key']}`" in text, f"{row['key']} missing from config/README.md"
+
+
+def test_resolve_config_fills_defaults_of_a_partial_mapping():
+    cfg = resolve_config({"beam": {"elements": 16}})
+    assert cfg["beam"]["elements"] == 16
+    assert cfg["beam"]["length"] == paper_config()["beam"]["length"]
+    assert cfg["piezo"] == paper_config()["piezo"]
+
+
+def test_integral_float_of_an_integer_key_becomes_int():
+    cfg = resolve_config({"beam": {"elements": 16.0}})
+    assert cfg["beam"]["elements"] == 16 and isinstance(cfg["beam"]["elements"], int)
+
+
+def test_resolve_config_does_not_modify_its_argument():
+    arg = {"beam": {"elements": 16.0}}
+    resolve_config(arg)
+    assert arg == {"beam": {"elements": 16.0}}
+
+
+def test_flexural_mode_count_counts_free_transverse_unknowns():
+    # Cubic Hermite w: 2 unknowns per node; a clamp fixes 2, a pin 1 each end.
+    assert flexural_mode_count(8, "clamped-free") == 16
+    assert flexural_mode_count(8, "clamped-clamped") == 14
+    assert flexural_mode_count(8, "simply-supported") == 16
+
+
+def test_consistency_checks_can_be_switched_off_for_library_use():
+    cfg = resolve_config({"control": {"n_reference": 7.0}}, consistency=False)
+    assert cfg["control"]["n_reference"] == 7.0
+
+
+def test_thickness_message_is_the_documented_one():
+    with pytest.raises(ConfigError) as err:
+        resolve_config({"beam": {"thickness": -0.4}})
+    assert str(err.value) == "beam.thickness must be > 0, got -0.4"
+    assert err.value.path == "beam.thickness"
+
+
+def test_several_problems_are_all_listed_first_one_first():
+    with pytest.raises(ConfigError) as err:
+        resolve_config({"beam": {"thickness": -0.4, "width": 0}})
+    assert err.value.path == "beam.thickness"
+    assert len(err.value.problems) == 2
+    assert "beam.width must be > 0, got 0" in str(err.value)
+
+
+def test_unknown_key_suggests_the_close_one():
+    with pytest.raises(ConfigError, match=r"did you mean 'thickness'"):
+        resolve_config({"beam": {"thicknes": 0.4}})
+
+
+def test_not_a_mapping():
+    with pytest.raises(ConfigError, match="must be a mapping"):
+        resolve_config([1, 2])  # type: ignore[arg-type]
+    with pytest.raises(ConfigError, match=r"^beam must be a mapping"):
+        resolve_config({"beam": 3})
+
+
+@pytest.mark.parametrize("case", BAD_CONFIGS, ids=[c.name for c in BAD_CONFIGS])
+def test_bad_config_is_rejected_with_its_key_path(case):
+    cfg = apply_edit(paper_config(), case)
+    with pytest.raises(ConfigError) as err:
+        validate_config(cfg)
+    assert err.value.path == case.path
+    message = str(err.value).splitlines()[0]
+    assert message.startswith(case.path + " ")
+    assert re.search(case.pattern, message), message
+
+
+@pytest.mark.parametrize(
+    "case",
+    [c for c in BAD_CONFIGS if c.delete is None],
+    ids=[c.name for c in BAD_CONFIGS if c.delete is None],
+)
+def test_bad_value_is_rejected_by_resolve_config_too(case):
+    # The same edit as a partial mapping merged onto the defaults.
+    edit: dict = {}
+    node = edit
+    *parents, last = case.key
+    for k in parents:
+        node = node.setdefault(k, {})
+    node[last] = copy.deepcopy(case.value)
+    with pytest.raises(ConfigError) as err:
+        resolve_config(edit)
+    assert err.value.path == case.path
+
+
+def test_missing_key_is_an_error_for_a_complete_config_only():
+    cfg = paper_config()
+    del cfg["beam"]["length"]
+    with pytest.raises(ConfigError, match=r"^beam\.length is missing"):
+        validate_config(cfg)
+    # The library fills it from the defaults instead.
+    assert resolve_config(cfg)["beam"]["length"] == paper_config()["beam"]["length"]

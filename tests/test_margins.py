@@ -1,0 +1,121 @@
+"""Tests of piezofgm.margins on cases whose margin is known by hand."""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from piezofgm import lft, margins
+from piezofgm import montecarlo as mc
+
+GRID = np.logspace(-1, 1.5, 25)
+
+
+def blocks_of(unc):
+    return list(zip(unc.block_kinds, unc.block_sizes))
+
+
+def test_damping_uncertainty_margin():
+    """Free mode, zeta = zeta0 (1 + r d): stable iff 1 + r d > 0, so k_m = 1 / r.
+
+    mu peaks at w0, where M(j w0) = -r is real: a case where unregularised
+    gridding misses the peak (real mu is discontinuous there).
+    """
+    w0, z0, r = 3.0, 0.05, 0.5
+    unc = lft.modal_lft([w0], [z0], [0.0], [1.0], [1.0], [0.0], 0.0, r)
+    cl = margins.uncertain_closed_loop(unc.M, unc.n_delta, state_feedback=np.zeros(2))
+    res = margins.robust_stability_margin(cl, blocks_of(unc), GRID, epsilon=0.01, search_k_max=1.5 / r)
+    exact = 1.0 / r
+    assert res.guaranteed_margin <= exact
+    assert res.guaranteed_margin >= 0.95 * exact
+    assert res.destabilizing_scale == pytest.approx(exact, rel=1e-6)
+    assert res.destabilizing_scale >= res.guaranteed_margin
+
+
+def test_frequency_uncertainty_margin_with_feedback():
+    """Positive displacement feedback V = k eta: stable iff (w0 (1 + r d))^2 > k.
+
+    k_m = (1 - sqrt(k) / w0) / r, lost through a real pole at s = 0.
+    """
+    w0, z0, r, k = 3.0, 0.05, 0.2, 4.0
+    unc = lft.modal_lft([w0], [z0], [1.0], [1.0], [1.0], [1.0], r, 0.0)
+    K = control.ss([], [], [], [[k]])
+    cl = margins.uncertain_closed_loop(unc.M, unc.n_delta, K)
+    res = margins.robust_stability_margin(cl, blocks_of(unc), GRID, epsilon=0.01, search_k_max=4.9)
+    exact = (1.0 - np.sqrt(k) / w0) / r
+    assert res.guaranteed_margin <= exact
+    assert res.guaranteed_margin >= 0.95 * exact
+    assert res.destabilizing_scale == pytest.approx(exact, rel=1e-6)
+    # the destabilising perturbation lowers the frequency (d < 0)
+    assert res.destabilizing_delta[0] < 0
+
+
+def test_scalar_mu_values():
+    # real scalar: mu = |m| for real m; complex scalar: mu = |m|
+    ub = margins.mu_upper_bound(np.array([[-0.7 + 0j]]), [("real", 1)])
+    assert 0.7 <= ub <= 0.7 * 1.002
+    ub = margins.mu_upper_bound(np.array([[0.3 + 0.4j]]), [("complex", 1)])
+    assert 0.5 <= ub <= 0.5 * 1.002
+    # real scalar with a non-real m: no real delta makes 1 - delta m singular, mu = 0
+    ub = margins.mu_upper_bound(np.array([[0.3 + 0.4j]]), [("real", 1)])
+    assert ub <= 1e-5
+    # diagonal structure: mu of diag(a, b) with two real scalars is max(|a|, |b|)
+    ub = margins.mu_upper_bound(np.diag([0.2, -0.9]).astype(complex), [("real", 1), ("real", 1)])
+    assert 0.9 <= ub <= 0.9 * 1.002
+
+
+def test_regularisation_is_a_superset():
+    rng = np.random.default_rng(0)
+    M = rng.standard_normal((3, 3)) + 1j * rng.standard_normal((3, 3))
+    bl = [("real", 2), ("real", 1)]
+    plain = margins.mu_upper_bound(M, bl)
+    Ma, ba = margins.regularize(M, bl, 0.05)
+    assert Ma.shape == (6, 6) and [b.kind for b in ba] == ["real", "real", "complex", "complex"]
+    assert margins.mu_upper_bound(Ma, ba) >= plain * (1 - 2e-3)
+    M0, b0 = margins.regularize(M, bl, 0.0)
+    np.testing.assert_array_equal(M0, M)
+
+
+@given(
+    d=st.lists(st.floats(-1, 1), min_size=4, max_size=4),
+)
+@settings(max_examples=20, deadline=None)
+def test_lft_closure_equals_direct_perturbation(d):
+    """The closed loop seen by Delta, closed with delta, is the Monte Carlo model."""
+    base = mc.ModalArrays(np.array([6.0, 38.0, 110.0]), np.array([0.01, 0.01, 0.03]),
+                          np.array([2e-3, -4e-3, 1e-3]), np.array([0.015, 0.015, 0.014]),
+                          np.array([0.015, 0.015, 0.015]), np.array([50.0, 180.0, 300.0]))
+    rw, rz = 0.05, 0.2
+    unc = lft.modal_lft(base.omega[:2], base.zeta[:2], base.b_actuator[:2], base.b_force[:2],
+                        base.c_output[:2], base.c_sensor[:2], rw, rz)
+    trunc = mc.ModalArrays(*(np.asarray(getattr(base, f))[2:] for f in
+                             ("omega", "zeta", "b_actuator", "b_force", "c_output", "c_sensor")))
+    A_t, Bv_t, Bf_t, Cy_t, Cs_t = mc._plant_batch(trunc)
+    extra = control.ss(A_t[0], np.column_stack([Bv_t[0], Bf_t[0]]), np.vstack([Cy_t[0], Cs_t[0]]),
+                       np.zeros((2, 2)))
+    K = control.ss([[0.0, 1.0], [-36.0, -8.0]], [[0.0], [1.0]], [[0.0, -20.0]], [[0.1]])
+    cl = margins.uncertain_closed_loop(unc.M, unc.n_delta, K, extra=extra)
+    blocks = margins._blocks(blocks_of(unc))  # omega_1 (2), zeta_1 (1), omega_2 (2), zeta_2 (1)
+    per_block = np.array([[d[0], d[1], d[2], d[3]]])
+    q = unc.n_delta
+    A_lft = margins.lft_closed_matrix(np.asarray(cl.A), np.asarray(cl.B)[:, :q], np.asarray(cl.C)[:q],
+                                      np.asarray(cl.D)[:q, :q], margins._channel_values(per_block, blocks))
+    pert = mc.perturb_modes(base, np.array([[d[0], d[2]]]), np.array([[d[1], d[3]]]), rw, rz)
+    A_dir, _, _ = mc.closed_loop_batch(pert, K)
+    # same eigenvalues (state orders differ: reduced modes, truncated modes, controller in both)
+    ev_lft = np.sort_complex(np.linalg.eigvals(A_lft[0]))
+    ev_dir = np.sort_complex(np.linalg.eigvals(A_dir[0]))
+    np.testing.assert_allclose(ev_lft, ev_dir, rtol=1e-8, atol=1e-10)
+
+
+def test_input_checks():
+    with pytest.raises(ValueError, match="block kind"):
+        margins.Block("mixed", 1)
+    with pytest.raises(ValueError, match="sum to"):
+        margins.mu_upper_bound(np.eye(3, dtype=complex), [("real", 2)])
+    unstable = control.ss([[0.1]], [[1.0, 0.0]], [[1.0], [0.0]], np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="not stable"):
+        margins.robust_stability_margin(unstable, [("real", 1)], GRID)

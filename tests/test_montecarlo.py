@@ -1,0 +1,177 @@
+"""Tests of piezofgm.montecarlo (sampling, batched closed loops, evaluation, statistics)."""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from piezofgm import metrics
+from piezofgm import montecarlo as mc
+from piezofgm.statespace import closed_loop, modal_state_space
+
+
+def hand_modal(m: int = 4) -> mc.ModalArrays:
+    """A ModalResult-like set of m modes (values of the beam's order of magnitude)."""
+    k = np.arange(1, m + 1)
+    return mc.ModalArrays(
+        omega=6.0 * k**2,
+        zeta=0.01 + 0.002 * k,
+        b_actuator=1e-3 * (-1.0) ** k,
+        b_force=0.015 * np.ones(m),
+        c_output=0.015 * np.ones(m),
+        c_sensor=50.0 * k,
+    )
+
+
+class _ModalLike:
+    """Attribute names of piezofgm.modal.ModalResult."""
+
+    def __init__(self, a: mc.ModalArrays):
+        self.omega, self.damping_ratios = a.omega, a.zeta
+        self.b_actuator, self.b_force = a.b_actuator, a.b_force
+        self.c_output, self.c_sensor = a.c_output, a.c_sensor
+
+
+def controller() -> control.StateSpace:
+    # a stable second-order output-feedback controller (rate-feedback-like)
+    return control.ss([[0.0, 1.0], [-36.0, -8.0]], [[0.0], [1.0]], [[0.0, -20.0]], [[0.0]])
+
+
+def test_perturb_modes_only_reduced_and_within_box():
+    base = hand_modal(4)
+    rng = np.random.default_rng(1)
+    dw, dz = mc.sample_modal_deltas(rng, 500, 2)
+    assert dw.shape == (500, 2) and np.all(np.abs(dw) <= 1) and np.all(np.abs(dz) <= 1)
+    pert = mc.perturb_modes(base, dw, dz, 0.01, 0.02)
+    rel_w = pert.omega[:, :2] / base.omega[:2] - 1
+    rel_z = pert.zeta[:, :2] / base.zeta[:2] - 1
+    assert np.all(np.abs(rel_w) <= 0.01 + 1e-15) and np.all(np.abs(rel_z) <= 0.02 + 1e-15)
+    # uniform in the box: the extremes are approached
+    assert rel_w.max() > 0.0099 and rel_w.min() < -0.0099
+    np.testing.assert_array_equal(pert.omega[:, 2:], np.tile(base.omega[2:], (500, 1)))
+    np.testing.assert_array_equal(pert.zeta[:, 2:], np.tile(base.zeta[2:], (500, 1)))
+    with pytest.raises(ValueError, match="uncertain modes"):
+        mc.perturb_modes(base, np.zeros((2, 5)), np.zeros((2, 5)), 0.01, 0.01)
+
+
+def test_closed_loop_batch_matches_statespace_closed_loop():
+    base = hand_modal(3)
+    K = controller()
+    A, B, C = mc.closed_loop_batch(base, K)
+    ref = closed_loop(modal_state_space(_ModalLike(base)), K)
+    np.testing.assert_allclose(A[0], ref.A, atol=1e-14)
+    np.testing.assert_allclose(B[0], np.asarray(ref.B)[:, 0], atol=1e-14)
+    np.testing.assert_allclose(C[0], ref.C, atol=1e-14)
+    # static controller with feedthrough
+    Ks = control.ss([], [], [], [[-3.0]])
+    A, B, C = mc.closed_loop_batch(base, Ks)
+    ref = closed_loop(modal_state_space(_ModalLike(base)), Ks)
+    np.testing.assert_allclose(A[0], ref.A, atol=1e-12)
+    np.testing.assert_allclose(C[0], ref.C, atol=1e-14)
+
+
+def test_state_feedback_batch():
+    base = hand_modal(3)
+    k = np.array([1.0, 2.0, 3.0, 4.0])
+    A, B, C = mc.state_feedback_closed_loop_batch(base, k)
+    G = modal_state_space(_ModalLike(base))
+    kf = np.concatenate([k, [0.0, 0.0]])
+    np.testing.assert_allclose(A[0], np.asarray(G.A) - np.outer(np.asarray(G.B)[:, 0], kf), atol=1e-14)
+    np.testing.assert_allclose(C[0, 1], -kf)
+
+
+def test_evaluate_against_closed_forms():
+    # uncontrolled single modes: y = I b c exp(-z w t) sin(wd t) / wd
+    w = np.array([2.0, 3.0, 5.0])
+    z = np.array([0.05, 0.02, 0.1])
+    modal = mc.ModalArrays(w[:, None], z[:, None], np.zeros((3, 1)), np.full((3, 1), 0.5),
+                           np.full((3, 1), 2.0), np.zeros((3, 1)))
+    A, B, C = mc.state_feedback_closed_loop_batch(modal, np.zeros(2))
+    t = np.arange(4001) * 0.01
+    res = mc.evaluate_closed_loops(A, B, C, t, impulse=3.0, band=0.02, w=np.logspace(-1, 2, 300), chunk=2)
+    wd = w * np.sqrt(1 - z**2)
+    y = 3.0 * 0.5 * 2.0 * np.exp(-(z * w)[:, None] * t) * np.sin(wd[:, None] * t) / wd[:, None]
+    assert res.stable.all()
+    np.testing.assert_allclose(res.peak_y, metrics.peak(y), rtol=1e-10)
+    np.testing.assert_allclose(res.settling_time, metrics.settling_time(t, y, 0.02), atol=1e-12)
+    np.testing.assert_allclose(res.rms_y, metrics.rms(t, y), rtol=1e-9)
+    np.testing.assert_allclose(res.peak_V, 0.0, atol=0)
+    hinf = 0.5 * 2.0 / (2 * z * w**2 * np.sqrt(1 - z**2))  # resonance peak of b c / (s^2 + 2 z w s + w^2)
+    np.testing.assert_allclose(res.hinf, hinf, rtol=1e-6)
+    np.testing.assert_allclose(res.envelope_y[0], y.min(axis=0), atol=1e-6 * np.abs(y).max())
+    np.testing.assert_allclose(res.envelope_y[1], y.max(axis=0), atol=1e-6 * np.abs(y).max())
+
+
+def test_unstable_samples_are_flagged_and_excluded():
+    base = hand_modal(2)
+    # destabilise sample 1 with positive rate feedback on mode 1
+    A, B, C = mc.state_feedback_closed_loop_batch(base.batch(3), np.zeros(4))
+    A[1, 1, 1] = +0.5
+    t = np.arange(2001) * 0.01
+    res = mc.evaluate_closed_loops(A, B, C, t, impulse=1.0, band=0.02, w=np.logspace(-1, 2, 50))
+    assert list(res.stable) == [True, False, True]
+    assert np.isnan(res.peak_y[1]) and np.isinf(res.hinf[1])
+    assert np.all(np.isfinite(res.envelope_y)) and res.envelope_y[1].max() < 1.0
+
+
+def test_exact_norm_callable_agrees_with_grid():
+    base = hand_modal(3)
+    rng = np.random.default_rng(4)
+    dw, dz = mc.sample_modal_deltas(rng, 6, 2)
+    A, B, C = mc.closed_loop_batch(mc.perturb_modes(base, dw, dz, 0.01, 0.01), controller())
+    t = np.arange(501) * 0.02
+    grid = mc.evaluate_closed_loops(A, B, C, t, impulse=1.0, band=0.02, w=np.logspace(-1, 3, 400))
+    exact = mc.evaluate_closed_loops(A, B, C, t, impulse=1.0, band=0.02, w=np.logspace(-1, 3, 400),
+                                     hinf=lambda s: control.norm(s, "inf"))
+    assert "exact" in exact.hinf_method and "grid" in grid.hinf_method
+    np.testing.assert_allclose(grid.hinf, exact.hinf, rtol=1e-5)
+    assert np.all(grid.hinf <= exact.hinf * (1 + 1e-9))
+
+
+@given(seed=st.integers(0, 2**32 - 1))
+@settings(max_examples=10, deadline=None)
+def test_sampling_is_reproducible(seed):
+    a = mc.sample_modal_deltas(np.random.default_rng(seed), 20, 2)
+    b = mc.sample_modal_deltas(np.random.default_rng(seed), 20, 2)
+    np.testing.assert_array_equal(a[0], b[0])
+    np.testing.assert_array_equal(a[1], b[1])
+    spreads = {"E_top": 0.05, "n": 0.1}
+    fa = mc.sample_material_factors(np.random.default_rng(seed), 30, spreads, "normal")
+    fb = mc.sample_material_factors(np.random.default_rng(seed), 30, spreads, "normal")
+    for k in fa:
+        np.testing.assert_array_equal(fa[k], fb[k])
+
+
+def test_material_factors_and_overrides():
+    rng = np.random.default_rng(0)
+    f = mc.sample_material_factors(rng, 4000, {"E_top": 0.05, "rho_bottom": 0.1}, "normal")
+    assert set(f) == set(mc.MATERIAL_PARAMETERS)
+    np.testing.assert_array_equal(f["piezo_e31"], 1.0)  # no spread: nominal
+    assert np.std(f["E_top"]) == pytest.approx(0.05 * 0.986, rel=0.05)  # 3-sigma truncated normal
+    assert np.all(np.abs(f["E_top"] - 1) <= 0.15 + 1e-12)
+    u = mc.sample_material_factors(rng, 4000, {"E_top": 0.05}, "uniform")["E_top"]
+    assert u.min() >= 0.95 and u.max() <= 1.05 and u.std() == pytest.approx(0.05 / np.sqrt(3), rel=0.05)
+    cfg = {"beam": {"top": {"E": 100.0, "rho": 10.0}, "bottom": {"E": 50.0, "rho": 5.0}},
+           "piezo": {"E": 2.0, "rho": 1.0, "e31": 0.04}}
+    out, n = mc.material_overrides(cfg, 2.0, {"E_top": 1.1, "n": 0.5, "piezo_e31": 2.0})
+    assert out["beam"]["top"]["E"] == pytest.approx(110.0) and n == 1.0
+    assert out["piezo"]["e31"] == pytest.approx(0.08) and cfg["beam"]["top"]["E"] == 100.0
+    with pytest.raises(ValueError, match="unknown material"):
+        mc.sample_material_factors(rng, 3, {"E_middle": 0.1})
+    with pytest.raises(ValueError, match="spread of E_top"):
+        mc.sample_material_factors(rng, 3, {"E_top": 0.5}, "normal")
+
+
+def test_clopper_pearson_closed_forms():
+    n = 1000
+    lo, hi = mc.clopper_pearson(n, n, 0.95)
+    assert hi == 1.0 and lo == pytest.approx(0.025 ** (1 / n), rel=1e-12)
+    lo, hi = mc.clopper_pearson(0, n, 0.95)
+    assert lo == 0.0 and hi == pytest.approx(1 - 0.025 ** (1 / n), rel=1e-12)
+    lo, hi = mc.clopper_pearson(37, 100)
+    assert lo < 0.37 < hi
+    with pytest.raises(ValueError):
+        mc.clopper_pearson(5, 3)

@@ -1,0 +1,326 @@
+"""Tests of the LMI H-infinity synthesis (nominal and robust).
+
+Expected values come from closed forms (normalised coprime-factor robust
+stabilisation, a robust-performance problem solved by hand) and from methods
+independent of the LMI synthesis (two-Riccati gamma bisection and elimination
+LMIs in tests/plantgen.py).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import warnings
+from pathlib import Path
+
+import control
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from plantgen import elimination_optimum, modal_plant, reference_optimum, riccati_optimum  # noqa: E402
+
+from piezofgm.hinfnorm import hinf_norm  # noqa: E402
+from piezofgm.synthesis import (  # noqa: E402
+    SynthesisError,
+    UncertaintyBlock,
+    hinfsyn_lmi,
+    robust_hinfsyn_lmi,
+)
+
+pytestmark = pytest.mark.filterwarnings("ignore::UserWarning")
+
+
+def ncf_plant(A, B, C):
+    """Generalized plant of the normalised coprime-factor robust stabilisation problem:
+    inputs [w1, w2, u], outputs [z1 = y, z2 = u, y], y = G (u + w2) + w1, so that
+    T_zw = [I; K] (I - G K)^-1 [I, G] for u = K y."""
+    A, B, C = (np.atleast_2d(np.asarray(M, float)) for M in (A, B, C))
+    n, m = B.shape
+    p = C.shape[0]
+    Bp = np.hstack([np.zeros((n, p)), B, B])
+    Cp = np.vstack([C, np.zeros((m, n)), C])
+    Dp = np.zeros((2 * p + m, p + 2 * m))
+    Dp[:p, :p] = np.eye(p)
+    Dp[p : p + m, p + m :] = np.eye(m)
+    Dp[p + m :, :p] = np.eye(p)
+    return control.ss(A, Bp, Cp, Dp)
+
+
+def ncf_gamma_opt(A, B, C):
+    """gamma_opt = sqrt(1 + rho(X Z)) with X, Z the stabilising solutions of the
+    control and filter Riccati equations of G (McFarlane & Glover 1990; Skogestad &
+    Postlethwaite, Multivariable Feedback Control, 2nd ed. 2005, Sec. 9.4.1)."""
+    A, B, C = (np.atleast_2d(np.asarray(M, float)) for M in (A, B, C))
+    X = sla.solve_continuous_are(A, B, C.T @ C, np.eye(B.shape[1]))
+    Z = sla.solve_continuous_are(A.T, C.T, B @ B.T, np.eye(C.shape[0]))
+    return math.sqrt(1.0 + max(abs(np.linalg.eigvals(X @ Z))))
+
+
+# --------------------------------------------------------------------------------------
+# published regression cases
+# --------------------------------------------------------------------------------------
+
+
+def test_ncf_unstable_first_order_closed_form():
+    # G = 1/(s - 1): X = Z = 1 + sqrt(2), gamma_opt = sqrt(1 + (1 + sqrt 2)^2) = sqrt(4 + 2 sqrt 2)
+    gamma_opt = math.sqrt(4 + 2 * math.sqrt(2))
+    assert ncf_gamma_opt(1.0, 1.0, 1.0) == pytest.approx(gamma_opt, rel=1e-12)
+    P = ncf_plant(1.0, 1.0, 1.0)
+    K, CL, gamma, info = hinfsyn_lmi(P, 1, 1)
+    # no controller can beat the optimum; ours is within 2 %
+    assert gamma_opt * (1 - 1e-4) <= gamma <= 1.02 * gamma_opt
+    assert info["lmi_optimum"] == pytest.approx(gamma_opt, rel=1e-3)
+    # same conventions as control.hinfsyn: CL is P.lft(K) (positive feedback u = K y)
+    ref = P.lft(K)
+    w = np.logspace(-2, 2, 7)
+    np.testing.assert_allclose(CL(1j * w), ref(1j * w), rtol=1e-8, atol=1e-10)
+    assert hinf_norm(ref)[0] == pytest.approx(gamma, rel=1e-6)
+
+
+def test_ncf_lightly_damped_mode():
+    # G = 1 / (s^2 + 0.02 s + 1)
+    A = np.array([[0.0, 1.0], [-1.0, -0.02]])
+    B = np.array([[0.0], [1.0]])
+    C = np.array([[1.0, 0.0]])
+    gamma_opt = ncf_gamma_opt(A, B, C)
+    K, CL, gamma, info = hinfsyn_lmi(ncf_plant(A, B, C), 1, 1)
+    assert gamma_opt * (1 - 1e-4) <= gamma <= 1.02 * gamma_opt
+
+
+def test_d22_feedthrough():
+    # A feedthrough u -> y does not change the optimal level (it is removed by the
+    # change of controller K = K0 (I + D22 K0)^-1).
+    P = ncf_plant(1.0, 1.0, 1.0)
+    D = np.asarray(P.D).copy()
+    D[-1, -1] = 0.5
+    P22 = control.ss(P.A, P.B, P.C, D)
+    K, CL, gamma, info = hinfsyn_lmi(P22, 1, 1)
+    gamma_opt = math.sqrt(4 + 2 * math.sqrt(2))
+    assert gamma_opt * (1 - 1e-4) <= gamma <= 1.02 * gamma_opt
+    w = np.logspace(-2, 2, 5)
+    np.testing.assert_allclose(CL(1j * w), P22.lft(K)(1j * w), rtol=1e-8, atol=1e-10)
+
+
+# --------------------------------------------------------------------------------------
+# generated lightly damped modal plants (a subset; the full set is in benchmarks/)
+# --------------------------------------------------------------------------------------
+
+SEEDS = [0, 1, 2, 3, 4, 5, 6, 11]
+
+
+@pytest.fixture(scope="module")
+def results():
+    out = {}
+    for seed in SEEDS:
+        case = modal_plant(seed)
+        ref, how = reference_optimum(case)
+        try:
+            out[seed] = (case, ref, how, hinfsyn_lmi(case.P, case.nmeas, case.ncon))
+        except SynthesisError as exc:
+            out[seed] = (case, ref, how, exc)
+    return out
+
+
+def test_generated_plants_cover_kinds(results):
+    kinds = {results[s][0].kind for s in SEEDS}
+    assert kinds == {"regular", "d12_zero", "d21_zero", "singular"}
+    scales = [np.abs(np.asarray(results[s][0].P.B)).max() for s in SEEDS]
+    assert min(scales) < 1e-3 and max(scales) > 1.0
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_generated_plant(results, seed):
+    case, ref, how, res = results[seed]
+    if isinstance(res, SynthesisError):
+        pytest.skip(f"SynthesisError (allowed, counted in test_success_rate): {res}")
+    K, CL, gamma, info = res
+    ver = info["verification"]
+    # verified independently here
+    assert np.max(np.linalg.eigvals(np.asarray(CL.A)).real) < 0
+    assert hinf_norm(CL)[0] == pytest.approx(gamma, rel=1e-5)
+    assert gamma <= 1.02 * info["level"]
+    assert ver["stable"] and ver["passed"]
+    # within 2 % of the independent optimum; a controller cannot beat the optimum
+    # (the elimination-LMI reference of singular problems is only accurate to ~1e-2)
+    assert gamma <= 1.02 * ref
+    assert gamma >= ref * (1 - (1e-4 if how == "riccati" else 2e-2))
+
+
+def test_success_rate(results):
+    ok = [s for s in SEEDS if not isinstance(results[s][3], SynthesisError)]
+    assert len(ok) >= len(SEEDS) - 1
+
+
+def test_riccati_and_elimination_references_agree():
+    case = modal_plant(4)
+    assert case.kind == "regular"
+    r1 = riccati_optimum(case.P, 1, 1)
+    r2 = elimination_optimum(case.P, 1, 1)
+    assert r1 == pytest.approx(r2, rel=1e-3)
+
+
+def test_input_output_scaling_invariance():
+    # scaling u and y changes the controller, not the optimal level
+    case = modal_plant(4)
+    P = case.P
+    A, B, C, D = (np.asarray(M).copy() for M in (P.A, P.B, P.C, P.D))
+    B[:, -1] *= 1e-6
+    D[:, -1] *= 1e-6
+    C[-1] *= 1e6
+    D[-1] *= 1e6
+    _, _, g1, _ = hinfsyn_lmi(P, 1, 1)
+    _, _, g2, _ = hinfsyn_lmi(control.ss(A, B, C, D), 1, 1)
+    assert g2 == pytest.approx(g1, rel=0.02)
+
+
+def test_info_contents():
+    K, CL, gamma, info = hinfsyn_lmi(ncf_plant(1.0, 1.0, 1.0), 1, 1)
+    for key in ("lmi_optimum", "level", "backoff", "solver_status", "backoff_status", "conditioning",
+                "times", "verification", "attempts"):
+        assert key in info
+    assert info["level"] == pytest.approx(info["backoff"] * info["lmi_optimum"])
+    for key in ("scaling", "cond_I_minus_XY", "cond_N", "cond_M"):
+        assert np.isfinite(info["conditioning"][key])
+    assert info["verification"]["achieved_norm"] == gamma
+
+
+# --------------------------------------------------------------------------------------
+# argument checking and failures
+# --------------------------------------------------------------------------------------
+
+
+def test_argument_errors():
+    P = ncf_plant(1.0, 1.0, 1.0)
+    with pytest.raises(TypeError, match="P must be a control.StateSpace"):
+        hinfsyn_lmi(control.tf([1], [1, 1]), 1, 1)
+    with pytest.raises(ValueError, match="nmeas = 3 must be smaller"):
+        hinfsyn_lmi(P, 3, 1)
+    with pytest.raises(ValueError, match="ncon = 3 must be smaller"):
+        hinfsyn_lmi(P, 1, 3)
+    with pytest.raises(ValueError, match="nmeas must be >= 1"):
+        hinfsyn_lmi(P, 0, 1)
+    with pytest.raises(TypeError, match="ncon must be an integer"):
+        hinfsyn_lmi(P, 1, 1.0)
+    with pytest.raises(ValueError, match="backoff must be > 1"):
+        hinfsyn_lmi(P, 1, 1, backoff=1.0)
+    with pytest.raises(ValueError, match="tol must be > 0"):
+        hinfsyn_lmi(P, 1, 1, tol=-0.1)
+    with pytest.raises(TypeError, match="unexpected keyword"):
+        hinfsyn_lmi(P, 1, 1, bakoff=1.1)
+    with pytest.raises(ValueError, match="continuous-time"):
+        hinfsyn_lmi(control.ss(P.A, P.B, P.C, P.D, 0.1), 1, 1)
+
+
+def test_unstabilisable_raises():
+    # unstable mode not reachable from u
+    A = np.diag([1.0, -1.0])
+    B = np.array([[1.0, 0.0], [0.0, 1.0]])
+    C = np.array([[1.0, 1.0], [1.0, 1.0]])
+    with pytest.raises(SynthesisError, match="not stabilizable"):
+        hinfsyn_lmi(control.ss(A, B, C, np.zeros((2, 2))), 1, 1)
+
+
+def test_uncertainty_block_validation():
+    with pytest.raises(ValueError, match="kind"):
+        UncertaintyBlock("imaginary", 1)
+    with pytest.raises(ValueError, match="size"):
+        UncertaintyBlock("real", 0)
+    P = ncf_plant(1.0, 1.0, 1.0)
+    with pytest.raises(ValueError, match="at least one performance input"):
+        robust_hinfsyn_lmi(P, 1, 1, [UncertaintyBlock("real", 2)])
+    with pytest.raises(ValueError, match="multiplier"):
+        robust_hinfsyn_lmi(P, 1, 1, [UncertaintyBlock("real", 1)], multiplier="full")
+    with pytest.raises(TypeError, match=r"blocks\[0\]"):
+        robust_hinfsyn_lmi(P, 1, 1, [("real", 1)])
+
+
+# --------------------------------------------------------------------------------------
+# robust synthesis
+# --------------------------------------------------------------------------------------
+
+
+def hand_plant(c):
+    """x' = -x + w_d + f (+ 0 u), z_d = c x, y = x, v = x.
+
+    The control has no effect, so the closed loop is known: with w_d = delta z_d,
+    y / f = 1 / (s + 1 - c delta), robustly stable iff c < 1, worst ||f -> y|| = 1 / (1 - c)
+    (delta = 1, or a unit complex delta at w = 0). The S-procedure bound is exact here:
+    T is rank one, and min over beta of ||diag(sqrt(beta), alpha^-1/2) T diag(beta^-1/2,
+    alpha^-1/2)|| = c + 1/alpha at beta = 1/c, which is < 1 iff alpha > 1 / (1 - c).
+    """
+    return control.ss([[-1.0]], [[1.0, 1.0, 0.0]], [[c], [1.0], [1.0]], np.zeros((3, 3)))
+
+
+@pytest.mark.parametrize("kind", ["real", "complex"])
+def test_robust_hand_case(kind):
+    c = 0.6
+    K, CL, alpha, info = robust_hinfsyn_lmi(hand_plant(c), 1, 1, [UncertaintyBlock(kind, 1)])
+    assert alpha == pytest.approx(1 / (1 - c), rel=1e-3)
+    assert info["beta"][0] == pytest.approx(1 / c, rel=0.1)
+    ver = info["verification"]
+    assert ver["robustly_stable"] and ver["vertices_checked"] >= 2 and ver["samples_checked"] == 200
+    assert ver["worst_spectral_abscissa"] == pytest.approx(-(1 - c), rel=1e-6)
+
+
+def test_robust_not_robustly_stabilisable():
+    with pytest.raises(SynthesisError, match="infeasible"):
+        robust_hinfsyn_lmi(hand_plant(1.5), 1, 1, [UncertaintyBlock("real", 1)])
+
+
+def modal_uncertain_plant(scale_unc=1.0):
+    """Two modes with 5 % stiffness uncertainty per mode (real scalar blocks), effort and
+    noise terms."""
+    w = np.array([30.0, 190.0])
+    z = np.array([0.01, 0.02])
+    r = 0.05 * scale_unc
+    bu, bf = np.array([1e-2, -2e-2]), np.array([1.0, 0.7])
+    cy, cv = np.array([1e-3, 5e-4]), np.array([30.0, 60.0])
+    A = np.zeros((4, 4))
+    BD, CD = np.zeros((4, 2)), np.zeros((2, 4))
+    Bf, Bu, Cy, Cv = np.zeros((4, 1)), np.zeros((4, 1)), np.zeros((1, 4)), np.zeros((1, 4))
+    for i in range(2):
+        A[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] = [[0, 1], [-w[i] ** 2, -2 * z[i] * w[i]]]
+        BD[2 * i + 1, i] = 1.0
+        CD[i, 2 * i] = -(w[i] ** 2) * r
+        Bf[2 * i + 1, 0], Bu[2 * i + 1, 0] = bf[i], bu[i]
+        Cy[0, 2 * i], Cv[0, 2 * i] = cy[i], cv[i]
+    B = np.hstack([BD, Bf, np.zeros((4, 1)), Bu])
+    C = np.vstack([CD, Cy, np.zeros((1, 4)), Cv])
+    D = np.zeros((5, 5))
+    D[3, 4] = 1e-6
+    D[4, 3] = 1e-2
+    return control.ss(A, B, C, D)
+
+
+def test_robust_zero_uncertainty_reduces_to_nominal():
+    P0 = modal_uncertain_plant(scale_unc=0.0)
+    Pn = control.ss(P0.A, np.asarray(P0.B)[:, 2:], np.asarray(P0.C)[2:], np.asarray(P0.D)[2:, 2:])
+    _, _, gamma, _ = hinfsyn_lmi(Pn, 1, 1)
+    _, _, alpha, info = robust_hinfsyn_lmi(P0, 1, 1, [UncertaintyBlock("real", 1)] * 2)
+    assert alpha == pytest.approx(gamma, rel=0.02)
+
+
+def test_robust_modal_plant():
+    P = modal_uncertain_plant()
+    blocks = [UncertaintyBlock("real", 1), UncertaintyBlock("real", 1)]
+    K, CL, a_s, info_s = robust_hinfsyn_lmi(P, 1, 1, blocks)
+    _, _, a_b, info_b = robust_hinfsyn_lmi(P, 1, 1, blocks, multiplier="per_block")
+    Pn = control.ss(P.A, np.asarray(P.B)[:, 2:], np.asarray(P.C)[2:], np.asarray(P.D)[2:, 2:])
+    _, _, gamma, _ = hinfsyn_lmi(Pn, 1, 1)
+    # robust performance costs something; one multiplier per block is less conservative
+    assert a_s >= gamma * (1 - 1e-3)
+    assert a_b <= a_s * 1.02
+    assert len(set(info_s["beta"])) == 1
+    # the certificate holds on an independent set of perturbed plants: close delta on
+    # the plant itself (not on the LFT closed loop) and check the norm f -> y
+    rng = np.random.default_rng(1)
+    A, B, C, D = (np.asarray(M) for M in (P.A, P.B, P.C, P.D))
+    for d in [np.array([1.0, -1.0]), np.array([-1.0, 1.0]), rng.uniform(-1, 1, 2)]:
+        Ad = A + B[:, :2] @ np.diag(d) @ C[:2]
+        Pd = control.ss(Ad, B[:, 2:], C[2:], D[2:, 2:])
+        CLd = Pd.lft(K)
+        assert np.max(np.linalg.eigvals(np.asarray(CLd.A)).real) < 0
+        assert hinf_norm(CLd)[0] <= a_s * (1 + 1e-6)

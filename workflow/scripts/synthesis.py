@@ -1,0 +1,151 @@
+"""Stage `synthesis` (one n, one kind): verified H-infinity controller.
+
+nominal: LMI H-infinity design on the reduced model (no uncertainty).
+robust:  robust design on the uncertain reduced model (modal-parameter LFT plus
+         the truncation weights e(s)); the controller must stabilise the
+         full-order model, otherwise the job fails.
+"""
+
+import itertools
+import json
+
+import numpy as np
+import xarray as xr
+
+import pipeline_io
+from piezofgm.lft import close_lft, perturbed_state_space, uncertain_model_from_dataset
+from piezofgm.modal import ModalResult
+from piezofgm.statespace import (
+    closed_loop,
+    modal_state_space,
+    nominal_plant,
+    robust_plant,
+    spectral_abscissa,
+    statespace_to_dataset,
+)
+from piezofgm.synthesis import SynthesisError, hinf_norm, hinfsyn_lmi, robust_hinfsyn_lmi
+
+
+def _scalars(d, prefix=""):
+    """Flatten the numeric/bool scalars of a nested info dict."""
+    out = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(_scalars(v, key + "."))
+        elif isinstance(v, (bool, np.bool_)):
+            out[key] = int(bool(v))
+        elif isinstance(v, (int, float, np.integer, np.floating)) and np.isfinite(float(v)):
+            out[key] = float(v)
+    return out
+
+
+def _vertex_check(modal, modes, r_w, r_z, K):
+    """Worst spectral abscissa of K on the full model with the kept modes' parameters at
+    the vertices of the uncertainty box (2^(2 m) vertices)."""
+    worst = -np.inf
+    om, ze = np.array(modal.omega, float), np.array(modal.damping_ratios, float)
+    for signs in itertools.product((-1.0, 1.0), repeat=2 * modes):
+        dw = np.zeros(om.size)
+        dz = np.zeros(om.size)
+        dw[:modes] = signs[:modes]
+        dz[:modes] = signs[modes:]
+        G = perturbed_state_space(om, ze, modal.b_actuator, modal.b_force, modal.c_output,
+                                  modal.c_sensor, r_w, r_z, dw, dz)
+        worst = max(worst, spectral_abscissa(closed_loop(G, K)))
+    return worst
+
+
+def main(snakemake):
+    log = pipeline_io.get_logger(snakemake)
+    params = pipeline_io.params_dict(snakemake)
+    kind = snakemake.wildcards.kind
+    n = float(snakemake.wildcards.n)
+    case = f"stage synthesis, kind {kind}, n = {snakemake.wildcards.n}"
+    modes = int(params["modes"])
+    rho, nu = float(params["effort_weight"]), float(params["noise_weight"])
+    with xr.open_dataset(snakemake.input.modal) as ds:
+        modal = ModalResult.from_dataset(ds.load())
+    G_full = modal_state_space(modal)
+    G_red = modal_state_space(modal, modes)
+    opts = dict(backoff=float(params["backoff"]), tol=float(params["tolerance"]))
+    extra = {}
+    extra_vectors = {}
+    try:
+        if kind == "nominal":
+            P = nominal_plant(G_red, rho, nu)
+            K, CL, gamma, info = hinfsyn_lmi(P, 1, 1, **opts)
+            beta = float("nan")
+        else:
+            with xr.open_dataset(snakemake.input.reduction) as ds:
+                unc = uncertain_model_from_dataset(ds.load(), "M")
+            rp = params["robust"]
+            P = robust_plant(unc.M, unc.n_delta, rho, nu)
+            blocks = unc.synthesis_blocks()
+            K, CL, gamma, info = robust_hinfsyn_lmi(
+                P, 1, 1, blocks, multiplier=rp["multiplier"], beta_grid=int(rp["beta_points"]),
+                n_samples=int(rp["samples"]), **opts)
+            b = np.atleast_1d(np.asarray(info.get("beta", np.nan), dtype=float))
+            beta = float(b[0]) if b.size == 1 or np.allclose(b, b[0]) else float("nan")
+            extra_vectors["beta_block"] = b
+    except SynthesisError as exc:
+        raise SynthesisError(f"{case}: {exc}") from exc
+    # independent checks of the controller on the beam models
+    absc_red = spectral_abscissa(closed_loop(G_red, K))
+    absc_full = spectral_abscissa(closed_loop(G_full, K))
+    absc_cl = spectral_abscissa(CL)
+    norm_check, w_peak = hinf_norm(CL)
+    level = float(info.get("level", np.nan))
+    log.info("%s: gamma %.6g (recomputed %.6g at %.4g rad/s), level %.6g, beta %s; spectral abscissa "
+             "design loop %.4g, reduced model %.4g, full model %.4g", case, gamma, norm_check, w_peak,
+             level, beta, absc_cl, absc_red, absc_full)
+    if not absc_red < 0:
+        raise SynthesisError(f"{case}: the controller does not stabilise the reduced model "
+                             f"(spectral abscissa {absc_red:.4g})")
+    if kind == "robust":
+        if not absc_full < 0:
+            raise SynthesisError(f"{case}: the robust controller does not stabilise the full-order "
+                                 f"model (spectral abscissa {absc_full:.4g})")
+        unc_p = params["uncertainty"]
+        worst = _vertex_check(modal, modes, unc_p["frequency"], unc_p["damping"], K)
+        extra["full_vertex_spectral_abscissa"] = worst
+        log.info("%s: worst spectral abscissa of the full model over the %d vertices of the kept "
+                 "modes' parameter box: %.4g", case, 2 ** (2 * modes), worst)
+        if not worst < 0:
+            raise SynthesisError(f"{case}: the robust controller loses stability of the full model at a "
+                                 f"vertex of the parameter box (spectral abscissa {worst:.4g})")
+    scal = _scalars(info)
+
+    def v(data, units, long_name):
+        return ((), np.asarray(data), {"units": units, "long_name": long_name})
+
+    perf_units = "m/N" if kind == "nominal" else "m/N (scaled)"
+    data = {
+        "gamma": v(gamma, perf_units, "achieved closed-loop H-infinity norm w -> z (verified)"),
+        "gamma_recomputed": v(norm_check, perf_units, "H-infinity norm of the closed loop recomputed in this stage"),
+        "omega_peak": v(w_peak, "rad/s", "frequency of the closed-loop norm"),
+        "level": v(level, perf_units, "H-infinity level synthesised"),
+        "lmi_optimum": v(float(info.get("lmi_optimum", np.nan)), perf_units, "LMI optimum"),
+        "beta": v(beta, "1", "S-procedure multiplier (robust design; nan for nominal)"),
+        "stable": v(np.int8(absc_cl < 0), "1", "closed loop of the design plant stable (1/0)"),
+        "stable_reduced": v(np.int8(absc_red < 0), "1", "controller stabilises the reduced model (1/0)"),
+        "stable_full": v(np.int8(absc_full < 0), "1", "controller stabilises the full-order model (1/0)"),
+        "spectral_abscissa": v(absc_cl, "1/s", "spectral abscissa of the design closed loop"),
+        "spectral_abscissa_reduced": v(absc_red, "1/s", "spectral abscissa with the reduced model"),
+        "spectral_abscissa_full": v(absc_full, "1/s", "spectral abscissa with the full-order model"),
+        "effort_weight": v(rho, "m/V", "weight of the actuator voltage in z"),
+        "noise_weight": v(nu, "V", "sensor-noise weight"),
+        "n": v(n, "1", "volume-fraction index"),
+    }
+    for k, val in extra.items():
+        data[k] = v(val, "1/s", k.replace("_", " "))
+    ds = xr.Dataset(data)
+    ds = xr.merge([ds, statespace_to_dataset(K, "K")], combine_attrs="override")
+    ds.attrs["synthesis_info"] = json.dumps(scal, sort_keys=True)
+    ds.attrs["kind"] = kind
+    pipeline_io.write_netcdf(ds, snakemake.output[0], config=params,
+                             title=f"{kind} H-infinity controller, n = {n:g}", source="synthesis")
+
+
+if __name__ == "__main__":
+    main(snakemake)  # noqa: F821

@@ -128,15 +128,18 @@ def robust_case(seed):
         # -omega^2 (1 + rel d)^2 eta = -omega^2 eta - d * (2 rel omega^2 eta + rel^2 omega^2 d eta)
         # channels (a, b): z_a = eta, w_a = d z_a; z_b = rel w_a, w_b = d z_b (the factor rel
         # keeps the internal feedthrough of the block small, which a scalar multiplier needs)
-        BD[2 * i + 1, 2 * i] = -2 * rel * w**2
-        BD[2 * i + 1, 2 * i + 1] = -rel * w**2
-        CD[2 * i, 2 * i] = 1.0
+        # (channel a measured in units of omega * eta to balance its input and output)
+        BD[2 * i + 1, 2 * i] = -2 * rel * w
+        BD[2 * i + 1, 2 * i + 1] = -rel * w
+        CD[2 * i, 2 * i] = w
         DD[2 * i + 1, 2 * i] = rel
     # truncation bound e(s) = k s^2 / (s^2 + 2 0.7 w_e s + w_e^2) on the actuator-to-deflection
     # channel, closed by a complex block (the paper's Eq. 30-34): z_e = e(s) V, y += w_e
     w_e = 3.0 * c.omega[-1]
     g_yu = abs(float(np.asarray(control.ss(A, B[:, -1:], C[:1], D[:1, -1:]).dcgain()).ravel()[0]))
-    e = control.ss(control.tf([0.05 * g_yu, 0.0, 0.0], [1.0, 1.4 * w_e, w_e**2]))
+    # e(s) = k_e s^2 / (...) with k_e = 0.05 |G_yu(0)|, realised as z_e = (e / k_e) V, y += k_e w_e
+    k_e = 0.05 * g_yu
+    e = control.ss(control.tf([1.0, 0.0, 0.0], [1.0, 1.4 * w_e, w_e**2]))
     Ae, Be, Ce, De = (np.asarray(M, float) for M in (e.A, e.B, e.C, e.D))
     ne = Ae.shape[0]
     nwo = B.shape[1]
@@ -154,7 +157,7 @@ def robust_case(seed):
     Dt[:4, :4] = DD
     Dt[4, -1] = De[0, 0]
     Dt[5:, 5:] = D
-    Dt[5, 4] = 1.0  # y += w_e
+    Dt[5, 4] = k_e  # y += k_e w_e
     P = control.ss(At, Bt, Ct, Dt)
     blocks = [UncertaintyBlock("real", 2), UncertaintyBlock("real", 2), UncertaintyBlock("complex", 1)]
     return P, blocks
@@ -216,19 +219,19 @@ def main(argv=None):
 
     # robust designs
     rrows = []
-    for seed in range(args.robust):
+    for seed, multiplier in [(s, m) for s in range(args.robust) for m in ("scalar", "per_block")]:
         P, blocks = robust_case(seed)
         t0 = time.perf_counter()
         try:
-            K, CL, alpha, info = robust_hinfsyn_lmi(P, 1, 1, blocks)
+            K, CL, alpha, info = robust_hinfsyn_lmi(P, 1, 1, blocks, multiplier=multiplier)
             rrows.append(
-                {"seed": seed, "states": P.nstates, "status": "ok", "time": time.perf_counter() - t0,
+                {"seed": seed, "multiplier": multiplier, "states": P.nstates, "status": "ok", "time": time.perf_counter() - t0,
                  "alpha": alpha, "nominal": info["nominal_performance"],
                  "worst_abscissa": info["verification"]["worst_spectral_abscissa"],
                  "lmi_solves": len(info["beta_search"])}
             )
         except SynthesisError as exc:
-            rrows.append({"seed": seed, "states": P.nstates, "status": "SynthesisError", "time": time.perf_counter() - t0,
+            rrows.append({"seed": seed, "multiplier": multiplier, "states": P.nstates, "status": "SynthesisError", "time": time.perf_counter() - t0,
                           "error": str(exc)[:120]})
         print("robust", rrows[-1], flush=True)
     if rrows:
@@ -279,11 +282,18 @@ def main(argv=None):
     else:
         lines.append("| control.hinfsyn | unavailable (install the 'bench' extra: slycot) |")
     if rrows:
-        rok = [r for r in rrows if r["status"] == "ok"]
-        lines.append(f"| robust designs (2 modes + e(s), 1 % frequency uncertainty, 6 states) ok | {len(rok)} / {len(rrows)} |")
-        if rok:
-            tr = np.array([r["time"] for r in rok])
-            lines.append(f"| robust design time: median, max (s) | {np.median(tr):.2f}, {tr.max():.2f} |")
+        for mult in ("scalar", "per_block"):
+            rm = [r for r in rrows if r["multiplier"] == mult]
+            rok = [r for r in rm if r["status"] == "ok"]
+            lines.append(
+                f"| robust designs ({mult}; 2 modes + e(s), 1 % frequency uncertainty, 6 states) ok | "
+                f"{len(rok)} / {len(rm)} |"
+            )
+            if rok:
+                tr = np.array([r["time"] for r in rok])
+                lines.append(f"| robust design time ({mult}): median, max (s) | {np.median(tr):.2f}, {tr.max():.2f} |")
+                ra = np.array([r["alpha"] / r["nominal"] for r in rok])
+                lines.append(f"| robust alpha / nominal closed-loop norm ({mult}): median | {np.median(ra):.3g} |")
     table = "\n".join(lines)
     print()
     print(table)

@@ -81,8 +81,8 @@ control:
   backoff: 1.02               # re-solve at this factor above the optimal level
   tolerance: 0.02             # verified norm must be <= (1 + tolerance) x level
   robust:
-    multiplier: scalar        # scalar (paper, one beta) | per_block (one scaling per block)
-    beta_points: 25           # 1-D search of beta (log grid then golden section)
+    multiplier: per_block     # scalar (paper, one beta) | per_block (one scaling per block; the scalar LMI is infeasible for this plant)
+    beta_points: 9            # coarse log grid of each beta search (one point per decade), then golden section
     samples: 200              # random uncertainty samples in the a-posteriori check
 
 montecarlo:
@@ -99,9 +99,16 @@ montecarlo:
     piezo_rho: 0.05
     piezo_e31: 0.05
   material_samples: 200       # FE re-runs per n for the material level
+  material_damping: coefficients  # coefficients: nominal Rayleigh a, b kept | ratios: re-derived per sample
+  confidence: 0.95            # Clopper-Pearson interval of the stable fractions
+  margin:                     # mu upper bound (D-G scalings) per closed loop
+    grid_points: 60           # log grid over simulation.w_min..w_max (+ 0, pole frequencies, refinement)
+    epsilon: 0.01             # complex regularisation of the real blocks
+    search_samples: 2000      # directions of the destabilising-perturbation search
 
 lqr:
-  R: [1.0e-4, 1.0e-1]         # 1/V^2, the two input weights compared
+  selection: matched          # matched: R_settling (same settling time as robust), R_voltage (same peak voltage) | given: R
+  R: [1.0e-4, 1.0e-1]         # 1/V^2, input weights compared with selection: given
   Q: modal_energy             # modal_energy: diag(w_i^2, 1) per mode | identity
   q_scale: 1.0
   observer:

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.integrate import quad
 from scipy.optimize import brentq
 
 from piezofgm import fe
@@ -123,7 +124,7 @@ def test_free_free_has_exactly_three_rigid_body_modes(theory):
     m = fe.assemble(s, L, 6, theory, thickness=h)
     ev = np.linalg.eigvalsh(m.K)
     assert np.sum(ev < 1e-10 * ev.max()) == 3
-    x = np.repeat(m.nodes, 1)
+    x = m.nodes
     rigid = []
     r = np.zeros(m.ndof); r[m.dof_mask("u0")] = 1.0; rigid.append(r)
     r = np.zeros(m.ndof); r[m.dof_mask("w0")] = 1.0; rigid.append(r)
@@ -252,7 +253,16 @@ def test_fgm_ebt_frequency_ratios_follow_neutral_axis_stiffness(n):
     sn = fgm_section(TOP, BOTTOM, n, h, b)
     w0, _ = frequencies(s0, L, 40, "ebt", h, rotary_inertia=False)
     wn, _ = frequencies(sn, L, 40, "ebt", h, rotary_inertia=False)
-    expected = np.sqrt((sn.D - sn.B**2 / sn.A) / sn.I0) / np.sqrt((s0.D - s0.B**2 / s0.A) / s0.I0)
+    # section constants by direct quadrature of the power law (independent of materials.py)
+    def ratio(n):
+        Q = lambda z: ((TOP.E - BOTTOM.E) * (z / h + 0.5) ** n + BOTTOM.E) / (1 - 0.3**2)
+        rho = lambda z: (TOP.rho - BOTTOM.rho) * (z / h + 0.5) ** n + BOTTOM.rho
+        A, B, D = (quad(lambda z: b * Q(z) * z**k, -h / 2, h / 2, epsrel=1e-10,
+                        epsabs=1e-12 * b * TOP.E * h ** (k + 1), limit=200)[0] for k in (0, 1, 2))
+        I0 = quad(lambda z: b * rho(z), -h / 2, h / 2, epsrel=1e-10)[0]
+        return np.sqrt((D - B**2 / A) / I0)
+
+    expected = ratio(n) / ratio(0.0)
     np.testing.assert_allclose(wn[:3] / w0[:3], expected, rtol=1e-3)
 
 

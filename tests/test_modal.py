@@ -87,6 +87,10 @@ def test_table1_inconsistent_cells_are_real_paper_inconsistencies():
     assert r31[-1] / np.median(r31[:-1]) - 1 > 0.005      # f3(last, no piezo)
     ratio = np.array([f[n][0, 1] / f[n][0, 0] for n in f])
     assert ratio[-1] - ratio[:-1].max() > 0.003           # f1 with/without, last column
+    # f3 with piezo, last column: its with/without ratio lies within the other
+    # columns' range, so it carries the excess of the inconsistent f3 without piezo
+    r3 = np.array([f[n][2, 1] / f[n][2, 0] for n in f])
+    assert r3[:-1].min() <= r3[-1] <= r3[:-1].max()
 
 
 def test_paper_table_transcription_in_workflow_resources():

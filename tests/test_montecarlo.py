@@ -159,9 +159,9 @@ def test_material_factors_and_overrides():
     out, n = mc.material_overrides(cfg, 2.0, {"E_top": 1.1, "n": 0.5, "piezo_e31": 2.0})
     assert out["beam"]["top"]["E"] == pytest.approx(110.0) and n == 1.0
     assert out["piezo"]["e31"] == pytest.approx(0.08) and cfg["beam"]["top"]["E"] == 100.0
-    with pytest.raises(ValueError, match="unknown material"):
+    with pytest.raises(ValueError, match="unknown parameters"):
         mc.sample_material_factors(rng, 3, {"E_middle": 0.1})
-    with pytest.raises(ValueError, match="spread of E_top"):
+    with pytest.raises(ValueError, match="montecarlo.material.E_top"):
         mc.sample_material_factors(rng, 3, {"E_top": 0.5}, "normal")
 
 

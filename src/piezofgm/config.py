@@ -559,7 +559,7 @@ def _constraint_text(node: Mapping) -> str:
             parts.append(f"{sym} {node[key]}")
     if "minItems" in node or "maxItems" in node:
         lo, hi = node.get("minItems"), node.get("maxItems")
-        parts.append(f"{lo} items" if lo == hi else f"items >= {lo}" if hi is None else f"{lo}-{hi} items")
+        parts.append(f"{lo} items" if lo == hi else f"at least {lo} item(s)" if hi is None else f"{lo}-{hi} items")
     if node.get("uniqueItems"):
         parts.append("distinct")
     return ", ".join(parts)
@@ -612,3 +612,32 @@ def describe_keys() -> list[dict[str, str]]:
 
     walk(root, "")
     return rows
+
+
+def keys_markdown() -> str:
+    """Markdown tables of every key, one per section (the key list of config/README.md).
+
+    Returns
+    -------
+    str
+        ``### `section` `` headings, each with a table of key, type,
+        allowed values, default and meaning.
+    """
+    sections: dict[str, list[dict[str, str]]] = {}
+    for row in describe_keys():
+        sections.setdefault(row["key"].split(".")[0], []).append(row)
+    out = []
+    for sec, rows in sections.items():
+        desc = " ".join(schema()["properties"][sec].get("description", "").split())
+        out += [f"### `{sec}`", "", desc, "", "| key | type | allowed | default | meaning |", "|---|---|---|---|---|"]
+        out += [
+            f"| `{r['key']}` | {r['type']} | {r['allowed']} | `{r['default']}` | {r['description']} |"
+            for r in rows
+        ]
+        out.append("")
+    return "\n".join(out)
+
+
+if __name__ == "__main__":  # pragma: no cover - maintenance aid
+    # python -m piezofgm.config  > the "Keys" part of config/README.md
+    print(keys_markdown())

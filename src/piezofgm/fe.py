@@ -4,9 +4,10 @@ All three theories are special cases of one displacement field (paper Eq. 2),
 
 .. math:: u(x, z, t) = u_0 + z\\,\\phi - c_1 z^3 (\\phi + w_0'), \\qquad w = w_0 ,
 
-* **TSDT**: ``c1 = 4/(3 h^2)`` (``h`` the host thickness), ``phi`` independent;
-  the shear strain ``gamma_xz = (1 - 3 c1 z^2)(phi + w0')`` vanishes at
-  ``z = +-h/2``; no shear correction factor.
+* **TSDT**: ``c1 = 4/(3 h^2)`` (``h`` the host thickness, as in the paper),
+  ``phi`` independent; the shear strain ``gamma_xz = (1 - 3 c1 z^2)(phi + w0')``
+  vanishes at ``z = +-h/2``; no shear correction factor. The same field
+  extends through bonded layers (the thin piezo layers beyond ``+-h/2``).
 * **FSDT** (Timoshenko): ``c1 = 0``, ``phi`` independent, shear stiffness
   ``k_s * int G dA``.
 * **EBT**: ``c1 = 0`` and ``phi = -w0'`` (no shear strain); optionally
@@ -91,13 +92,13 @@ def clamped_dof_names(theory: str) -> tuple[str, ...]:
             "ebt": ("u0", "w0", "dw0")}[theory]
 
 
-def field_rows(xi: float, le: float, theory: str) -> dict[str, NDArray[np.float64]]:
-    """Interpolation rows of the kinematic fields at a point of an element.
+def field_rows(xi, le: float, theory: str) -> dict[str, NDArray[np.float64]]:
+    """Interpolation rows of the kinematic fields at points of an element.
 
     Parameters
     ----------
-    xi : float
-        Local coordinate in ``[0, 1]`` (``x = x_e + xi * le``).
+    xi : float or array_like, shape (p,)
+        Local coordinate(s) in ``[0, 1]`` (``x = x_e + xi * le``).
     le : float
         Element length, m.
     theory : {"tsdt", "fsdt", "ebt"}
@@ -107,34 +108,41 @@ def field_rows(xi: float, le: float, theory: str) -> dict[str, NDArray[np.float6
     -------
     dict
         For each name of :data:`FIELDS` (``u0, du0, w, dw, d2w, phi, dphi``)
-        the row vector over the element DOFs (length 8, or 6 for EBT) whose dot
-        product with the element DOF vector gives the field value.
+        the row vector over the element DOFs (length 8, or 6 for EBT; shape
+        (p, 8) or (p, 6) for an array ``xi``) whose dot product with the
+        element DOF vector gives the field value.
     """
     _check_theory(theory)
+    scalar = np.ndim(xi) == 0
+    xi = np.atleast_1d(np.asarray(xi, dtype=float))
+    one = np.ones_like(xi)
     nd = len(dof_names(theory))
     ne = 2 * nd
     iu = [0, nd]
     iw = [1, 2, nd + 1, nd + 2]
-    lin = np.array([1.0 - xi, xi])
-    dlin = np.array([-1.0, 1.0]) / le
-    herm = np.array([1 - 3 * xi**2 + 2 * xi**3, le * (xi - 2 * xi**2 + xi**3),
-                     3 * xi**2 - 2 * xi**3, le * (-(xi**2) + xi**3)])
-    dherm = np.array([-6 * xi + 6 * xi**2, le * (1 - 4 * xi + 3 * xi**2),
-                      6 * xi - 6 * xi**2, le * (-2 * xi + 3 * xi**2)]) / le
-    d2herm = np.array([-6 + 12 * xi, le * (-4 + 6 * xi), 6 - 12 * xi, le * (-2 + 6 * xi)]) / le**2
-    rows = {name: np.zeros(ne) for name in FIELDS}
-    rows["u0"][iu] = lin
-    rows["du0"][iu] = dlin
-    rows["w"][iw] = herm
-    rows["dw"][iw] = dherm
-    rows["d2w"][iw] = d2herm
+    lin = np.stack([1.0 - xi, xi], axis=-1)
+    dlin = np.stack([-one, one], axis=-1) / le
+    herm = np.stack([1 - 3 * xi**2 + 2 * xi**3, le * (xi - 2 * xi**2 + xi**3),
+                     3 * xi**2 - 2 * xi**3, le * (-(xi**2) + xi**3)], axis=-1)
+    dherm = np.stack([-6 * xi + 6 * xi**2, le * (1 - 4 * xi + 3 * xi**2),
+                      6 * xi - 6 * xi**2, le * (-2 * xi + 3 * xi**2)], axis=-1) / le
+    d2herm = np.stack([-6 + 12 * xi, le * (-4 + 6 * xi), 6 - 12 * xi,
+                       le * (-2 + 6 * xi)], axis=-1) / le**2
+    rows = {name: np.zeros((xi.size, ne)) for name in FIELDS}
+    rows["u0"][:, iu] = lin
+    rows["du0"][:, iu] = dlin
+    rows["w"][:, iw] = herm
+    rows["dw"][:, iw] = dherm
+    rows["d2w"][:, iw] = d2herm
     if theory == "ebt":
         rows["phi"] = -rows["dw"]
         rows["dphi"] = -rows["d2w"]
     else:
         ip = [3, nd + 3]
-        rows["phi"][ip] = lin
-        rows["dphi"][ip] = dlin
+        rows["phi"][:, ip] = lin
+        rows["dphi"][:, ip] = dlin
+    if scalar:
+        return {k: v[0] for k, v in rows.items()}
     return rows
 
 
@@ -294,8 +302,19 @@ class BeamModel:
 
     def sample(self, q: NDArray, x: Sequence[float], name: str = "w") -> NDArray[np.float64]:
         """Field ``name`` of the DOF vector(s) ``q`` (shape (ndof,) or (ndof, m)) at points ``x``."""
-        rows = np.array([self.field_row(xi, name) for xi in np.asarray(x, dtype=float)])
-        return rows @ np.asarray(q)
+        if name not in FIELDS:
+            raise ValueError(f"field must be one of {FIELDS}, got {name!r}")
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        q = np.asarray(q)
+        located = [self.locate(float(xi)) for xi in x]
+        elems = np.array([e for e, _ in located], dtype=np.intp)
+        xis = np.array([xi for _, xi in located])
+        out = np.zeros((x.size,) + q.shape[1:])
+        for e in np.unique(elems):
+            sel = elems == e
+            rows = field_rows(xis[sel], self.element_length, self.theory)[name]
+            out[sel] = rows @ q[self.element_dofs(e)]
+        return out
 
     def strain_resultant_vector(self, c0: float, c_1: float, c_3: float) -> NDArray[np.float64]:
         """Global vector ``g`` with ``g . q = int_0^L (c0 e0 + c_1 k1 + c_3 k3) dx``.
@@ -305,14 +324,12 @@ class BeamModel:
         strain integral (see :mod:`piezofgm.piezo`). The integrands are at most
         linear in x, so the element Gauss rule is exact.
         """
-        g = np.zeros(self.ndof)
         le = self.element_length
+        r = field_rows(GAUSS_POINTS, le, self.theory)  # equal elements: one element vector
+        k3 = -self.c1 * (r["dphi"] + r["d2w"])
+        ge = le * GAUSS_WEIGHTS @ (c0 * r["du0"] + c_1 * r["dphi"] + c_3 * k3)
+        g = np.zeros(self.ndof)
         for e in range(self.elements):
-            ge = np.zeros(2 * self.dofs_per_node)
-            for xi, wg in zip(GAUSS_POINTS, GAUSS_WEIGHTS):
-                r = field_rows(xi, le, self.theory)
-                k3 = -self.c1 * (r["dphi"] + r["d2w"])
-                ge += wg * le * (c0 * r["du0"] + c_1 * r["dphi"] + c_3 * k3)
             g[self.element_dofs(e)] += ge
         return g
 

@@ -36,6 +36,8 @@ __all__ = [
     "kalman_gain",
     "lqg_controller",
     "select_weight",
+    "modal_lqr",
+    "modal_lqg",
 ]
 
 Q_KINDS = ("modal_energy", "identity")
@@ -274,3 +276,96 @@ def select_weight(
             b = mid
     R = 10.0 ** (0.5 * (a + b))
     return float(R), float(metric(R))
+
+
+def modal_lqr(
+    omega: ArrayLike,
+    zeta: ArrayLike,
+    b_actuator: ArrayLike,
+    R: float,
+    *,
+    Q: str = "modal_energy",
+    q_scale: float = 1.0,
+) -> tuple[NDArray[np.float64], NDArray[np.complex128]]:
+    """LQR gain on the reduced modal state (paper Eqs. 47-49).
+
+    Parameters
+    ----------
+    omega, zeta, b_actuator : array_like, shape (r,)
+        Reduced modes: frequencies (rad/s), damping ratios, modal input per volt.
+    R : float
+        Input weight (1/V^2), > 0.
+    Q : {'modal_energy', 'identity'}
+        State weight (:func:`state_weight`).
+    q_scale : float
+        Factor of ``Q``.
+
+    Returns
+    -------
+    K : ndarray, shape (2 r,)
+        Gain of ``V = -K x_r``, ``x_r = [eta_1, eta_1_dot, ...]``.
+    poles : ndarray
+        Closed-loop poles on the reduced model.
+    """
+    w = np.atleast_1d(np.asarray(omega, dtype=float))
+    z = np.atleast_1d(np.asarray(zeta, dtype=float))
+    b = np.atleast_1d(np.asarray(b_actuator, dtype=float))
+    r = w.size
+    A = np.zeros((2 * r, 2 * r))
+    B = np.zeros((2 * r, 1))
+    for i in range(r):
+        A[2 * i, 2 * i + 1] = 1.0
+        A[2 * i + 1, 2 * i] = -w[i] ** 2
+        A[2 * i + 1, 2 * i + 1] = -2.0 * z[i] * w[i]
+        B[2 * i + 1, 0] = b[i]
+    if not R > 0:
+        raise ValueError(f"lqr.R must be > 0, got {R}")
+    K, _, poles = lqr_gain(A, B, state_weight(w, Q, q_scale), float(R))
+    return K[0], poles
+
+
+def modal_lqg(
+    omega: ArrayLike,
+    zeta: ArrayLike,
+    b_actuator: ArrayLike,
+    b_force: ArrayLike,
+    c_sensor: ArrayLike,
+    K: ArrayLike,
+    *,
+    process_noise: float,
+    sensor_noise: float,
+) -> tuple[control.StateSpace, NDArray[np.complex128]]:
+    """LQG controller (Kalman observer of the reduced modes from the sensor voltage).
+
+    Parameters
+    ----------
+    omega, zeta, b_actuator, b_force, c_sensor : array_like, shape (r,)
+        Reduced modal data.
+    K : array_like, shape (2 r,)
+        State-feedback gain (:func:`modal_lqr`).
+    process_noise, sensor_noise : float
+        Intensities of the tip force (N^2 s) and of the sensor noise (V^2 s).
+
+    Returns
+    -------
+    controller : control.StateSpace
+        ``V = K_lqg v_s`` (positive-feedback convention).
+    observer_poles : ndarray
+        Eigenvalues of ``A - L C`` (stable).
+    """
+    w = np.atleast_1d(np.asarray(omega, dtype=float))
+    z = np.atleast_1d(np.asarray(zeta, dtype=float))
+    r = w.size
+    A = np.zeros((2 * r, 2 * r))
+    Bv = np.zeros(2 * r)
+    Bf = np.zeros(2 * r)
+    Cs = np.zeros(2 * r)
+    for i in range(r):
+        A[2 * i, 2 * i + 1] = 1.0
+        A[2 * i + 1, 2 * i] = -w[i] ** 2
+        A[2 * i + 1, 2 * i + 1] = -2.0 * z[i] * w[i]
+        Bv[2 * i + 1] = np.atleast_1d(b_actuator)[i]
+        Bf[2 * i + 1] = np.atleast_1d(b_force)[i]
+        Cs[2 * i] = np.atleast_1d(c_sensor)[i]
+    L, _, poles = kalman_gain(A, Bf, Cs, process_noise, sensor_noise)
+    return lqg_controller(A, Bv, Cs, np.asarray(K, dtype=float)[None, :], L), poles

@@ -46,6 +46,9 @@ __all__ = [
     "evaluate_closed_loops",
     "EvaluationResult",
     "clopper_pearson",
+    "close_loops",
+    "modal_level",
+    "material_models",
 ]
 
 #: Material parameters of the material-level Monte Carlo and their config paths.
@@ -232,15 +235,17 @@ def sample_material_factors(
         raise ValueError(f"samples must be >= 1, got {samples}")
     unknown = set(spreads) - set(MATERIAL_PARAMETERS)
     if unknown:
-        raise ValueError(f"unknown material parameters {sorted(unknown)}; known: {list(MATERIAL_PARAMETERS)}")
+        raise ValueError(f"montecarlo.material has unknown parameters {sorted(unknown)}; "
+                         f"known: {list(MATERIAL_PARAMETERS)}")
     if distribution not in ("normal", "uniform"):
-        raise ValueError(f"distribution must be 'normal' or 'uniform', got {distribution!r}")
+        raise ValueError(f"montecarlo.material.distribution must be 'normal' or 'uniform', got {distribution!r}")
     out = {}
     for name in MATERIAL_PARAMETERS:
         s = float(spreads.get(name, 0.0))
         limit = 1.0 / 3.0 if distribution == "normal" else 1.0
         if not 0.0 <= s < limit:
-            raise ValueError(f"spread of {name} must be in [0, {limit:.3g}) for {distribution}, got {s}")
+            raise ValueError(f"montecarlo.material.{name}: spread must be in [0, {limit:.3g}) "
+                             f"for a {distribution} distribution, got {s}")
         if distribution == "normal":
             u = scipy.stats.truncnorm.rvs(-3.0, 3.0, size=int(samples), random_state=rng)
         else:
@@ -540,7 +545,7 @@ def evaluate_closed_loops(
             ts[idx] = metrics.settling_time(t, Yk[:, 0], band)
             if hinf is None:
                 nk = idx.size
-                sub = (eig[0][ok], eig[1][ok], eig[2][ok])
+                sub = tuple(e[ok] for e in eig)
                 hn, _ = simulation.hinf_norm_grid_batch(
                     A[idx], B[idx][:, :, None], C[idx][:, :1, :], np.zeros((nk, 1, 1)), w, eig=sub
                 )
@@ -576,3 +581,136 @@ def evaluate_closed_loops(
         envelope_y=env_y,
         envelope_V=env_V,
     )
+
+
+
+def close_loops(modal: ModalArrays, controller) -> tuple[NDArray, NDArray, NDArray]:
+    """Closed loops of a batch with an output-feedback controller, a state-feedback gain, or none.
+
+    Parameters
+    ----------
+    modal : ModalArrays
+        Batch of models.
+    controller : control.StateSpace, array_like or None
+        :class:`control.StateSpace`: output feedback ``V = K v_s``; a 1-D
+        gain: state feedback ``V = -k x_r``; ``None``: open loop (``V = 0``).
+
+    Returns
+    -------
+    A, B, C
+        As :func:`closed_loop_batch`.
+    """
+    if controller is None:
+        return state_feedback_closed_loop_batch(modal, np.zeros(2))
+    if isinstance(controller, control.StateSpace):
+        return closed_loop_batch(modal, controller)
+    return state_feedback_closed_loop_batch(modal, controller)
+
+
+def modal_level(
+    base: ModalArrays,
+    controllers: Mapping[str, object],
+    *,
+    modes: int,
+    rel_frequency: float,
+    rel_damping: float,
+    samples: int,
+    rng: np.random.Generator,
+    **evaluate_kw,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], dict[str, EvaluationResult]]:
+    """Modal-level Monte Carlo: the reduced modes perturbed in the design box.
+
+    Parameters
+    ----------
+    base : ModalArrays
+        Nominal full-order model ``(m,)``.
+    controllers : mapping
+        ``name -> controller`` (see :func:`close_loops`); the same samples
+        are used for every controller.
+    modes : int
+        Number of uncertain (reduced) modes.
+    rel_frequency, rel_damping : float
+        Relative ranges of the box.
+    samples : int
+        Number of samples.
+    rng : numpy.random.Generator
+        Seeded generator.
+    **evaluate_kw
+        Passed to :func:`evaluate_closed_loops` (``t``, ``impulse``, ...).
+
+    Returns
+    -------
+    d_omega, d_zeta : ndarray, shape (samples, modes)
+        The normalised perturbations drawn.
+    results : dict
+        ``name -> EvaluationResult``.
+    """
+    d_omega, d_zeta = sample_modal_deltas(rng, samples, modes)
+    pert = perturb_modes(base, d_omega, d_zeta, rel_frequency, rel_damping)
+    results = {}
+    for name, K in controllers.items():
+        A, B, C = close_loops(pert, K)
+        results[name] = evaluate_closed_loops(A, B, C, **evaluate_kw)
+    return d_omega, d_zeta, results
+
+
+def material_models(
+    config: Mapping,
+    n: float,
+    factors: Mapping[str, NDArray],
+    *,
+    n_modes: int,
+    damping: str = "coefficients",
+    nominal=None,
+    progress: Callable[[int, int], None] | None = None,
+) -> ModalArrays:
+    """Full-order modal models of material samples (one finite-element solve each).
+
+    Parameters
+    ----------
+    config : mapping
+        Nominal configuration (sections ``beam``, ``piezo``, ``damping``, ``loads``).
+    n : float
+        Nominal power-law index.
+    factors : mapping
+        Output of :func:`sample_material_factors`.
+    n_modes : int
+        Modes kept (those of the nominal full-order model). The split of the
+        FE modes into flexural and axial ones can change with the material,
+        so a sample may have fewer flexural modes: the batch then keeps the
+        smallest number over the samples (the highest modes are dropped).
+    damping : {'coefficients', 'ratios'}
+        ``coefficients``: the nominal Rayleigh coefficients ``a, b`` are kept,
+        so ``C = a K + b M`` follows the sampled stiffness and mass;
+        ``ratios``: ``a, b`` are re-derived per sample from the target ratios
+        of ``damping``.
+    nominal : ModalResult, optional
+        Nominal modal result (for its Rayleigh coefficients); computed if omitted.
+    progress : callable, optional
+        ``progress(done, total)``.
+
+    Returns
+    -------
+    ModalArrays
+        Batch of the sampled models.
+    """
+    import copy
+
+    from piezofgm.modal import modal_analysis
+
+    if damping not in ("coefficients", "ratios"):
+        raise ValueError(f"montecarlo.material_damping must be 'coefficients' or 'ratios', got {damping!r}")
+    cfg0 = copy.deepcopy(dict(config))
+    if damping == "coefficients":
+        nom = nominal if nominal is not None else modal_analysis(cfg0, n)
+        cfg0["damping"] = {**dict(cfg0.get("damping", {})), "method": "coefficients",
+                           "a": float(nom.rayleigh_a), "b": float(nom.rayleigh_b)}
+    S = int(np.size(next(iter(factors.values()))))
+    items = []
+    for s in range(S):
+        cfg_s, n_s = material_overrides(cfg0, n, {k: float(v[s]) for k, v in factors.items()})
+        res = modal_analysis(cfg_s, n_s)
+        items.append(ModalArrays.from_modal(res, min(n_modes, res.n_modes)))
+        if progress is not None and ((s + 1) % max(1, S // 10) == 0 or s + 1 == S):
+            progress(s + 1, S)
+    return ModalArrays.stack(items)

@@ -84,7 +84,9 @@ def _as_stack(a: ArrayLike, name: str, ndim: int) -> NDArray[np.float64]:
     return a
 
 
-def eig_batch(A: ArrayLike) -> tuple[NDArray[np.complex128], NDArray[np.complex128], NDArray[np.float64]]:
+def eig_batch(
+    A: ArrayLike,
+) -> tuple[NDArray[np.complex128], NDArray[np.complex128], NDArray[np.complex128], NDArray[np.float64]]:
     """Eigendecomposition of a stack of matrices, with the conditioning of each.
 
     Parameters
@@ -97,15 +99,31 @@ def eig_batch(A: ArrayLike) -> tuple[NDArray[np.complex128], NDArray[np.complex1
         Eigenvalues.
     V : ndarray, complex, shape (S, n, n)
         Right eigenvectors (columns).
+    Vinv : ndarray, complex, shape (S, n, n)
+        Inverse of ``V`` (NaN for samples where ``V`` is singular).
     cond : ndarray, shape (S,)
-        2-norm condition number of ``V`` (inf if singular).
+        Frobenius-norm condition number ``||V||_F ||V^-1||_F`` (an upper bound
+        of the 2-norm one; inf if ``V`` is singular).
     """
     A = _as_stack(A, "A", 3)
     lam, V = np.linalg.eig(A)
+    Vinv = np.full(V.shape, np.nan, dtype=complex)
+    cond = np.full(A.shape[0], np.inf)
+    try:
+        Vinv[:] = np.linalg.inv(V)
+        ok = np.ones(A.shape[0], dtype=bool)
+    except np.linalg.LinAlgError:
+        ok = np.zeros(A.shape[0], dtype=bool)
+        for s_ in range(A.shape[0]):  # rare: locate the singular samples
+            try:
+                Vinv[s_] = np.linalg.inv(V[s_])
+                ok[s_] = True
+            except np.linalg.LinAlgError:
+                pass
     with np.errstate(all="ignore"):
-        cond = np.linalg.cond(V)
-    cond = np.where(np.isfinite(cond), cond, np.inf)
-    return lam, V, cond
+        c = np.linalg.norm(V, axis=(1, 2)) * np.linalg.norm(Vinv, axis=(1, 2))
+    cond[ok] = np.where(np.isfinite(c[ok]), c[ok], np.inf)
+    return lam, V, Vinv, cond
 
 
 def propagator_batch(
@@ -129,7 +147,7 @@ def propagator_batch(
     dt : float
         Time step, > 0.
     eig : tuple, optional
-        ``(lam, V, cond)`` from :func:`eig_batch` if already computed.
+        ``(lam, V, Vinv, cond)`` from :func:`eig_batch` if already computed.
     cond_max : float, optional
         Largest eigenvector condition number for the diagonal form (its
         relative error is about ``cond * 1e-16``).
@@ -143,14 +161,15 @@ def propagator_batch(
         raise ValueError(f"A must be square in its last two dimensions, got shape {A.shape}")
     if not dt > 0:
         raise ValueError(f"dt must be > 0, got {dt}")
-    lam, V, cond = eig_batch(A) if eig is None else eig
+    lam, V, Vinv, cond = eig_batch(A) if eig is None else eig
     good = cond <= cond_max
     Phi = np.empty(A.shape)
     if good.any():
-        Vg = V[good]
         E = np.exp(lam[good] * dt)  # (g, n)
+        Vg = V[good]
+        # V E V^-1 = (V^-T (V E)^T)^T: a batched solve (complex stacked matmul is slow)
         X = np.linalg.solve(np.swapaxes(Vg, 1, 2), np.swapaxes(Vg * E[:, None, :], 1, 2))
-        Phi[good] = np.swapaxes(X, 1, 2).real  # V E V^-1 = (V^-T (V E)^T)^T
+        Phi[good] = np.swapaxes(X, 1, 2).real
     if (~good).any():
         Phi[~good] = scipy.linalg.expm(A[~good] * dt)
     return Phi
@@ -334,15 +353,13 @@ def initial_response(sys: control.StateSpace, t: ArrayLike, x0: ArrayLike) -> ND
 
 def _resolvent_eig(A, B, C, D, w, cond_max):
     """Batched C (jwI - A)^-1 B + D; returns (G, bad) with bad samples flagged."""
-    lam, V = np.linalg.eig(A)  # (S, n), (S, n, n)
-    cond = np.linalg.cond(V)
+    lam, V, Vinv, cond = eig_batch(A)
     bad = ~np.isfinite(cond) | (cond > cond_max)
     G = np.zeros((A.shape[0], C.shape[1], B.shape[2], w.size), dtype=complex)
     good = np.flatnonzero(~bad)
     if good.size:
-        Vg = V[good]
-        CV = C[good] @ Vg  # (g, p, n)
-        ViB = np.linalg.solve(Vg, B[good].astype(complex))  # (g, n, m)
+        CV = np.einsum("gpi,gij->gpj", C[good], V[good])  # (g, p, n)
+        ViB = np.einsum("gij,gjm->gim", Vinv[good], B[good])  # (g, n, m)
         R = 1.0 / (1j * w[None, None, :] - lam[good][:, :, None])  # (g, n, nw)
         # G[g, p, m, k] = sum_i CV[g,p,i] ViB[g,i,m] R[g,i,k]
         G[good] = np.einsum("gpi,gim,gik->gpmk", CV, ViB, R, optimize=True) + D[good][..., None]
@@ -472,7 +489,7 @@ def hinf_norm_grid_batch(
     refine_points : int, optional
         Points of each local grid.
     eig : tuple, optional
-        ``(lam, V, cond)`` from :func:`eig_batch` if already computed.
+        ``(lam, V, Vinv, cond)`` from :func:`eig_batch` if already computed.
 
     Returns
     -------
@@ -487,7 +504,7 @@ def hinf_norm_grid_batch(
     D = _as_stack(D, "D", 3)
     w = np.unique(np.abs(np.asarray(w, dtype=float).reshape(-1)))
     S = A.shape[0]
-    lam_, V, _ = eig_batch(A) if eig is None else eig
+    lam_, V, Vinv, _ = eig_batch(A) if eig is None else eig
     unstable = lam_.real.max(axis=-1) >= 0
     # per-sample augmentation with the pole frequencies (same count for all samples)
     wp = np.sort(np.abs(lam_.imag), axis=-1)  # (S, n)
@@ -498,12 +515,16 @@ def hinf_norm_grid_batch(
             return np.sqrt(np.sum(np.abs(G) ** 2, axis=(1, 2)))
         return np.linalg.svd(np.moveaxis(G, -1, 1), compute_uv=False)[..., 0]
 
-    CV = C @ V
-    ViB = np.linalg.solve(V, B.astype(complex))
+    CV = np.einsum("spi,sij->spj", C, V)
+    ViB = np.einsum("sij,sjm->sim", Vinv, B)
+
+    p_out, m_in = C.shape[1], B.shape[2]
+    # residues: res[s, (p, m), i] = CV[s, p, i] ViB[s, i, m]
+    res = (CV[:, :, None, :] * np.swapaxes(ViB, 1, 2)[:, None, :, :]).reshape(S, p_out * m_in, -1)
 
     def eval_grid(Wg):  # Wg (S, k) per-sample grids
         R = 1.0 / (1j * Wg[:, None, :] - lam_[:, :, None])
-        G = np.einsum("spi,sim,sik->spmk", CV, ViB, R, optimize=True) + D[..., None]
+        G = np.einsum("sqi,sik->sqk", res, R).reshape(S, p_out, m_in, -1) + D[..., None]
         return sigma_max(G)
 
     base = np.broadcast_to(w, (S, w.size))

@@ -28,6 +28,18 @@ regular, with a physical meaning:
   volts: a unit of the normalised noise input ``n`` weighs as much as one
   newton of tip force, and enters the sensor as ``nu`` volts.
 
+Defaults of the paper case (``control.effort_weight``, ``control.noise_weight``)
+and the criterion behind them: ``rho = 1e-7`` m/V is the largest weight of the
+decade grid 1e-6, 1e-7, 1e-8 (i.e. the least voltage) with which the nominal
+design at ``control.n_reference`` lowers the first-mode peak of ``|T_fy|`` by
+at least 6 dB (1e-6 m/V gives 0.1 dB: the actuator authority of the
+piezoelectric layer, about 7e-6 modal units per volt, is small, so a useful
+damping of the first mode needs large voltages). The cheap-control floor of
+the norm, ``rho |b_f1 / b_a1|``, explains the scale. ``nu = 1e-3`` V is
+three orders below the sensor voltage per newton at the first resonance; the
+achieved norm changes by less than 1 % between 1e-4 and 1e-1 V, so the value
+regularises ``D21`` without shaping the design.
+
 The nominal plant (:func:`nominal_plant`) has ``w = [f, n]``, ``u = V``,
 ``z = [y, z_V]`` and measurement ``v_meas``; the robust plant
 (:func:`robust_plant`) prepends the uncertainty channels of the LFT model

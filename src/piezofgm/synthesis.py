@@ -614,6 +614,38 @@ def _verify_nominal(P, K, nmeas, ncon, level, tol, margin):
     return CL, ver
 
 
+def _bisect_level(core, solver, solver_options, rtol=1e-3, max_solves=40):
+    """Smallest feasible level (scaled units) by bisection on the feasibility LMI."""
+    lmi = core.lmi
+    n_solves = 0
+
+    def feasible(level):
+        nonlocal n_solves
+        n_solves += 1
+        lmi.p_level.value = float(level)
+        status, _ = lmi.solve(lmi.prob_feas, solver, solver_options)
+        return status in _OK + _INACCURATE and lmi.vars["X"].value is not None
+
+    hi = 1.0
+    A, B, C, D = core.scaled[0], core.scaled[1], core.scaled[3], core.scaled[5]
+    if np.max(np.linalg.eigvals(A).real) < 0:
+        import control
+
+        hi = 1.1 * max(hinf_norm(control.ss(A, B, C, D))[0], 1e-12)
+    while not feasible(hi):
+        hi *= 10.0
+        if n_solves > 8:
+            return None, n_solves
+    lo = hi / 1e6
+    while hi / lo - 1.0 > rtol and n_solves < max_solves:
+        mid = math.sqrt(lo * hi)
+        if feasible(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi, n_solves
+
+
 def _finish_nominal(core, P, v, level, tol, margin, rec):
     """Reconstruct and verify one candidate; returns (ok, (K, CL, ver, cond), failure)."""
     t0 = time.perf_counter()
@@ -749,7 +781,19 @@ def hinfsyn_lmi(
     info["times"]["solve_min"] = dt
     info["solver_status"] = status
     if status not in _OK + _INACCURATE or lmi.vars["g"].value is None:
-        raise SynthesisError(f"hinfsyn_lmi: the H-infinity LMI could not be solved (solver status {status!r})")
+        # fall back to a bisection on the level with the (better conditioned)
+        # feasibility problem
+        t0 = time.perf_counter()
+        g_bis, n_solves = _bisect_level(core, solver, solver_options)
+        info["times"]["bisection"] = time.perf_counter() - t0
+        info["bisection_solves"] = n_solves
+        if g_bis is None:
+            raise SynthesisError(
+                f"hinfsyn_lmi: the H-infinity LMI could not be solved (solver status {status!r}; "
+                f"the bisection fallback found no feasible level either)"
+            )
+        info["solver_status"] = f"{status} -> bisection"
+        lmi.vars["g"].value = g_bis
     g_opt = float(lmi.vars["g"].value)
     if core.rescale_performance(g_opt):
         lmi = core.lmi
@@ -958,10 +1002,10 @@ def robust_hinfsyn_lmi(
     *,
     multiplier: str = "scalar",
     beta: float | Sequence[float] | None = None,
-    beta_range: float = 1e4,
-    beta_grid: int = 9,
-    beta_tol: float = 0.01,
-    sweeps: int = 2,
+    beta_range: float = 1e3,
+    beta_grid: int = 7,
+    beta_tol: float = 0.05,
+    sweeps: int = 1,
     backoff: float = 1.01,
     retry_backoffs: Sequence[float] = (1.03, 1.1),
     tol: float = 0.02,
@@ -1005,13 +1049,15 @@ def robust_hinfsyn_lmi(
         Fixed multiplier(s) in the units of ``P`` (skip the search).
     beta_range : float, optional
         The coarse grid of the scalar search spans ``[1/beta_range, beta_range]``
-        around the internal scaling (default 1e4).
+        around the internal scaling (default 1e3); it is extended (up to three
+        steps) when the best point is at its edge.
     beta_grid : int, optional
-        Number of coarse log-spaced grid points (default 9).
+        Number of coarse log-spaced grid points (default 7).
     beta_tol : float, optional
-        Tolerance of the golden-section refinement on ``log10(beta)`` (default 0.01).
+        Tolerance of the golden-section refinement on ``log10(beta)`` (default 0.05).
     sweeps : int, optional
-        Coordinate sweeps of the per-block search (default 2).
+        Coordinate sweeps of the per-block search, each a golden-section search
+        over +-1 decade per block, starting from the scalar optimum (default 1).
     backoff, retry_backoffs, tol, stability_margin, eps, rho_factor, solver, solver_options
         As in :func:`hinfsyn_lmi`; the verification uses the achieved ``alpha``
         (scaled small-gain condition evaluated with :func:`hinf_norm`).
@@ -1070,7 +1116,8 @@ def robust_hinfsyn_lmi(
     t_start = time.perf_counter()
     sizes = [b.size for b in blocks]
     # With one multiplier for all blocks, the internal prescaling must be common to all
-    # uncertainty channels so that the scalar multiplier stays scalar in the units of P.
+    # uncertainty channels so that the scalar multiplier stays scalar in the units of P;
+    # per-block multipliers use one prescaling per block (better conditioned).
     scale_groups = sizes if multiplier == "per_block" else ([sum(sizes)] if sizes else [])
     core = _Core(P, nmeas, ncon, scale_groups, eps)
     nb = len(blocks)
@@ -1116,16 +1163,26 @@ def robust_hinfsyn_lmi(
             a_opt = evaluate(log_b)
     else:
         L = math.log10(beta_range)
-        grid = np.linspace(-L, L, beta_grid)
+        grid = list(np.linspace(-L, L, beta_grid))
         vals = [evaluate(np.full(nb, x)) for x in grid]
         k = int(np.argmin(vals))
+        step = grid[1] - grid[0]
+        for _ in range(3):  # optimum at the edge of the grid: extend it
+            if not np.isfinite(vals[k]) or 0 < k < len(grid) - 1:
+                break
+            if k == 0:
+                grid.insert(0, grid[0] - step)
+                vals.insert(0, evaluate(np.full(nb, grid[0])))
+            else:
+                grid.append(grid[-1] + step)
+                vals.append(evaluate(np.full(nb, grid[-1])))
+            k = int(np.argmin(vals))
         if not np.isfinite(vals[k]):
             raise SynthesisError(
                 "robust_hinfsyn_lmi: the robust LMI is infeasible for every multiplier of the grid "
                 f"(beta in [{10**-L:.1e}, {10**L:.1e}] x internal scale); the uncertainty may be too large "
                 "to be robustly stabilised"
             )
-        step = grid[1] - grid[0]
         if core.rescale_performance(vals[k]):
             # performance channels rescaled so that alpha is of order one: re-evaluate
             cache.clear()
@@ -1144,7 +1201,7 @@ def robust_hinfsyn_lmi(
                         lb[b] = xb
                         return evaluate(lb)
 
-                    xb, ab = _golden(fb, log_b[b] - 1.5, log_b[b] + 1.5, beta_tol)
+                    xb, ab = _golden(fb, log_b[b] - 1.0, log_b[b] + 1.0, beta_tol)
                     if ab < a_opt:
                         log_b[b], a_opt = xb, ab
     info["times"]["beta_search"] = time.perf_counter() - t0

@@ -24,13 +24,20 @@ def nstr(n):
     return format(float(n), "g")
 
 
+# Imported by every script: a change to how artifacts are written reruns all.
+PIPELINE_IO = Path(workflow.basedir) / "workflow" / "scripts" / "pipeline_io.py"
+
+
 def code_digest(*modules):
     """Digest of the library modules a rule imports (rerun when they change).
 
     Each name is a module of piezofgm ("fe", "modal") or a subpackage
-    ("plotting"); a subpackage digests all its .py files.
+    ("plotting"); a subpackage digests all its .py files. The artifact writer
+    workflow/scripts/pipeline_io.py, which every script imports, is always
+    included.
     """
     h = hashlib.sha256()
+    h.update(PIPELINE_IO.read_bytes())
     for name in sorted(modules):
         p = PKG_DIR / name
         files = sorted(p.rglob("*.py")) if p.is_dir() else [PKG_DIR / f"{name}.py"]

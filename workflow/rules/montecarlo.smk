@@ -1,1 +1,73 @@
-# rules of the montecarlo stage (to be written)
+# Stage `montecarlo` (one job per n of control.n_values): modal-level samples in
+# the designed uncertainty box and material-level samples (FE re-run per sample),
+# closed with the nominal and robust controllers; and the robust stability
+# margins (structured singular value) checked against the samples.
+
+
+def _physics(cfg):
+    """The config sections a finite-element solve of a material sample uses."""
+    return {
+        "beam": cfg["beam"],
+        "piezo": cfg["piezo"],
+        "damping": cfg["damping"],
+        "loads": cfg["loads"],
+        "modal": {"shape_points": cfg["modal"]["shape_points"]},
+    }
+
+
+rule montecarlo:
+    input:
+        modal=f"{RESULTS}/modal/modal_n{{n}}.nc",
+        nominal=f"{RESULTS}/synthesis/nominal_n{{n}}.nc",
+        robust=f"{RESULTS}/synthesis/robust_n{{n}}.nc",
+    output:
+        f"{RESULTS}/montecarlo/montecarlo_n{{n}}.nc",
+    params:
+        montecarlo={k: v for k, v in config["montecarlo"].items() if k != "margin"},
+        simulation=config["simulation"],
+        reduction={"modes": config["reduction"]["modes"], "uncertainty": config["reduction"]["uncertainty"]},
+        impulse=config["loads"]["impulse"],
+        physics=_physics(config),
+        code=code_digest("montecarlo", "simulation", "metrics", "modal", "fe", "materials", "piezo",
+                         "statespace", "hinfnorm"),
+    log:
+        f"{RESULTS}/logs/montecarlo/n{{n}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/montecarlo/n{{n}}.tsv"
+    conda:
+        "../envs/piezofgm.yaml"
+    script:
+        "../scripts/montecarlo.py"
+
+
+rule margins:
+    input:
+        reduction=f"{RESULTS}/reduction/reduction_n{{n}}.nc",
+        modal=f"{RESULTS}/modal/modal_n{{n}}.nc",
+        nominal=f"{RESULTS}/synthesis/nominal_n{{n}}.nc",
+        robust=f"{RESULTS}/synthesis/robust_n{{n}}.nc",
+        montecarlo=f"{RESULTS}/montecarlo/montecarlo_n{{n}}.nc",
+    output:
+        f"{RESULTS}/margins/margins_n{{n}}.nc",
+    params:
+        margin=config["montecarlo"]["margin"],
+        seed=config["montecarlo"]["seed"],
+        modes=config["reduction"]["modes"],
+        w_min=config["simulation"]["w_min"],
+        w_max=config["simulation"]["w_max"],
+        code=code_digest("margins", "lft", "statespace", "simulation", "montecarlo", "modal"),
+    log:
+        f"{RESULTS}/logs/margins/n{{n}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/margins/n{{n}}.tsv"
+    conda:
+        "../envs/piezofgm.yaml"
+    script:
+        "../scripts/margins.py"
+
+
+FINAL_TARGETS.extend(
+    f"{RESULTS}/{stage}/{stage}_n{nstr(n)}.nc"
+    for n in config["control"]["n_values"]
+    for stage in ("montecarlo", "margins")
+)

@@ -9,17 +9,17 @@ rule table1:
     output:
         csv=report_item(f"{RESULTS}/tables/table1.csv", "table1", "Tables"),
         md=f"{RESULTS}/tables/table1.md",
-    params:
-        n_values=config["table1"]["n_values"],
-        modes=config["table1"]["modes"],
-        tolerance_pct=config["table1"]["tolerance_pct"],
-        code=code_digest("modal"),
     log:
         f"{RESULTS}/logs/table1/table1.log",
     benchmark:
         f"{RESULTS}/benchmarks/table1/table1.tsv"
     conda:
         "../envs/piezofgm.yaml"
+    params:
+        n_values=config["table1"]["n_values"],
+        modes=config["table1"]["modes"],
+        tolerance_pct=config["table1"]["tolerance_pct"],
+        code=code_digest("modal"),
     script:
         "../scripts/table1.py"
 

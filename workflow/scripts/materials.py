@@ -41,11 +41,11 @@ def main(snakemake):
     host = [fgm_section(top, bottom, n, h, b, modulus) for n in n_values]
     lay = layers_section(layers, h, b, modulus)
     data = {
-        "E": (("n", "z"), np.array([power_law(z, h, top.E, bottom.E, n) for n in n_values]),
+        "youngs_modulus": (("n", "z"), np.array([power_law(z, h, top.E, bottom.E, n) for n in n_values]),
               {"units": "Pa", "long_name": "Young's modulus of the FGM host, power law Eq. (1)"}),
-        "rho": (("n", "z"), np.array([power_law(z, h, top.rho, bottom.rho, n) for n in n_values]),
+        "density": (("n", "z"), np.array([power_law(z, h, top.rho, bottom.rho, n) for n in n_values]),
                 {"units": "kg m-3", "long_name": "mass density of the FGM host, power law Eq. (1)"}),
-        "ceramic_fraction": (("n", "z"), np.array([(z / h + 0.5) ** n for n in n_values]),
+        "top_volume_fraction": (("n", "z"), np.array([(z / h + 0.5) ** n for n in n_values]),
                              {"units": "1", "long_name": "volume fraction of the top constituent"}),
     }
     for name, (unit, long_name) in SECTION_UNITS.items():

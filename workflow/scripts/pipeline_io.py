@@ -97,8 +97,16 @@ def git_revision() -> str:
         return "unknown"
 
 
+# Params that only trigger reruns (the digest of the library code a rule
+# imports) are not stored: the code is identified by the git revision and the
+# package version, and a code change that leaves a result unchanged must give
+# the same bytes, so that the stages downstream do not rerun.
+RERUN_ONLY_PARAMS = ("code",)
+
+
 def provenance(config: Mapping, title: str, source: str) -> dict[str, str]:
     """Global attributes of an artifact (CF-style plus provenance)."""
+    config = {k: v for k, v in config.items() if k not in RERUN_ONLY_PARAMS}
     return {
         "Conventions": "CF-1.10",
         "title": title,

@@ -94,7 +94,27 @@ def main(snakemake):
     absc_red = spectral_abscissa(closed_loop(G_red, K))
     absc_full = spectral_abscissa(closed_loop(G_full, K))
     absc_cl = spectral_abscissa(CL)
-    norm_check, w_peak = hinf_norm(CL)
+    if kind == "nominal":
+        norm_check, w_peak = hinf_norm(CL)
+        scaled = float("nan")
+    else:
+        # nominal performance (Delta = 0): the f, n -> y, z_V part of CL, and the
+        # scaled small-gain norm diag(sqrt(beta), alpha^-1/2) CL diag(beta^-1/2, alpha^-1/2)
+        nd = unc.n_delta
+        perf = CL[nd:, nd:]
+        norm_check, w_peak = hinf_norm(perf)
+        b = extra_vectors["beta_block"]
+        bch = np.concatenate([np.full(s, bb) for s, bb in zip(unc.block_sizes, np.broadcast_to(b, (len(unc.block_sizes),)))])
+        so = np.concatenate([np.sqrt(bch), np.full(CL.noutputs - nd, gamma ** -0.5)])
+        si = np.concatenate([bch ** -0.5, np.full(CL.ninputs - nd, gamma ** -0.5)])
+        import control
+
+        CLs = control.ss(CL.A, CL.B * si[None, :], so[:, None] * CL.C, so[:, None] * CL.D * si[None, :])
+        scaled = hinf_norm(CLs)[0]
+        log.info("%s: nominal performance %.6g, scaled small-gain norm %.6g (<= 1 + tol required)",
+                 case, norm_check, scaled)
+        if not scaled <= 1.0 + float(params["tolerance"]):
+            raise SynthesisError(f"{case}: scaled small-gain norm {scaled:.6g} exceeds 1 + tolerance")
     level = float(info.get("level", np.nan))
     log.info("%s: gamma %.6g (recomputed %.6g at %.4g rad/s), level %.6g, beta %s; spectral abscissa "
              "design loop %.4g, reduced model %.4g, full model %.4g", case, gamma, norm_check, w_peak,
@@ -119,10 +139,14 @@ def main(snakemake):
     def v(data, units, long_name):
         return ((), np.asarray(data), {"units": units, "long_name": long_name})
 
-    perf_units = "m/N" if kind == "nominal" else "m/N (scaled)"
+    perf_units = "m/N"
     data = {
-        "gamma": v(gamma, perf_units, "achieved closed-loop H-infinity norm w -> z (verified)"),
-        "gamma_recomputed": v(norm_check, perf_units, "H-infinity norm of the closed loop recomputed in this stage"),
+        "gamma": v(gamma, perf_units, "achieved H-infinity norm [f, n] -> [y, z_V] (verified; robust: "
+                   "the robust-performance bound alpha over all admissible uncertainties)"),
+        "gamma_recomputed": v(norm_check, "m/N",
+                              "H-infinity norm w -> z recomputed in this stage (robust: with Delta = 0)"),
+        "scaled_norm": v(scaled, "1", "robust: H-infinity norm of the beta/alpha-scaled closed loop "
+                         "(<= 1 certifies robust performance alpha); nan for nominal"),
         "omega_peak": v(w_peak, "rad/s", "frequency of the closed-loop norm"),
         "level": v(level, perf_units, "H-infinity level synthesised"),
         "lmi_optimum": v(float(info.get("lmi_optimum", np.nan)), perf_units, "LMI optimum"),
@@ -140,6 +164,11 @@ def main(snakemake):
     for k, val in extra.items():
         data[k] = v(val, "1/s", k.replace("_", " "))
     ds = xr.Dataset(data)
+    if "beta_block" in extra_vectors:
+        ds["beta_block"] = (("block",), np.broadcast_to(extra_vectors["beta_block"], (len(unc.block_sizes),)).copy(),
+                            {"units": "1", "long_name": "S-procedure multiplier of each uncertainty block"})
+        ds = ds.assign_coords(block=("block", np.array(unc.block_names, dtype=str),
+                                     {"units": "1", "long_name": "uncertainty block"}))
     ds = xr.merge([ds, statespace_to_dataset(K, "K")], combine_attrs="override")
     ds.attrs["synthesis_info"] = json.dumps(scal, sort_keys=True)
     ds.attrs["kind"] = kind

@@ -359,7 +359,7 @@ properties:
         type: object
         description: Fit of the weight e(s) bounding the truncated modes.
         additionalProperties: false
-        required: [margin, grid_points, paper]
+        required: [margin, grid_points, grid_low, grid_high, paper]
         properties:
           margin:
             type: number
@@ -444,13 +444,13 @@ properties:
             type: string
             enum: [scalar, per_block]
             description: "scalar: one beta (paper); per_block: one scaling per uncertainty block."
-            default: scalar
+            default: per_block
           beta_points:
             type: integer
             minimum: 3
             maximum: 1000
             description: Points of the 1-D beta search (log grid, then golden section).
-            default: 25
+            default: 9
           samples:
             type: integer
             minimum: 0
@@ -498,6 +498,38 @@ properties:
         minimum: 0
         description: FE re-runs per n for the material level (0 disables it).
         default: 200
+      material_damping:
+        type: string
+        enum: [coefficients, ratios]
+        description: "Damping of the material samples: coefficients keeps the nominal Rayleigh a, b (C = a K + b M follows the sampled K, M); ratios re-derives a, b per sample from damping.ratios."
+        default: coefficients
+      confidence:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        description: Two-sided level of the Clopper-Pearson interval of the stable fractions.
+        default: 0.95
+      margin:
+        type: object
+        description: Structured-singular-value stability margin of each closed loop.
+        additionalProperties: false
+        properties:
+          grid_points:
+            type: integer
+            minimum: 10
+            description: Log-spaced frequencies between simulation.w_min and w_max (plus 0, the closed-loop pole frequencies and a local refinement at the peak).
+            default: 60
+          epsilon:
+            type: number
+            minimum: 0
+            maximum: 0.5
+            description: Complex regularisation of the real blocks (mu of delta + epsilon delta_c), keeps the gridded bound continuous; 0 gives the plain real bound.
+            default: 0.01
+          search_samples:
+            type: integer
+            minimum: 0
+            description: Random directions of the destabilising-perturbation search (besides the box vertices).
+            default: 2000
 
   lqr:
     type: object
@@ -505,12 +537,17 @@ properties:
     additionalProperties: false
     required: [R, Q, q_scale, observer]
     properties:
+      selection:
+        type: string
+        enum: [matched, given]
+        description: "matched: two weights per n, R_settling (LQR settling time = robust controller's) and R_voltage (LQR peak voltage = robust controller's); given: the list R."
+        default: matched
       R:
         type: array
         minItems: 1
         uniqueItems: true
         items: {$ref: "#/$defs/positive"}
-        description: Input weights compared (1/V^2).
+        description: Input weights compared (1/V^2), used with selection given.
         default: [1.0e-4, 1.0e-1]
       Q:
         type: string

@@ -26,6 +26,7 @@ import csv
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -134,11 +135,13 @@ def robust_case(seed):
         CD[2 * i, 2 * i] = w
         DD[2 * i + 1, 2 * i] = rel
     # truncation bound e(s) = k s^2 / (s^2 + 2 0.7 w_e s + w_e^2) on the actuator-to-deflection
-    # channel, closed by a complex block (the paper's Eq. 30-34): z_e = e(s) V, y += w_e
+    # channel, closed by a complex block (the paper's Eq. 30-34), here entering the sensor
+    # channel, where the truncated modes close the loop (spillover)
     w_e = 3.0 * c.omega[-1]
     g_yu = abs(float(np.asarray(control.ss(A, B[:, -1:], C[:1], D[:1, -1:]).dcgain()).ravel()[0]))
-    # e(s) = k_e s^2 / (...) with k_e = 0.05 |G_yu(0)|, realised as z_e = (e / k_e) V, y += k_e w_e
-    k_e = 0.05 * g_yu
+    g_vu = abs(float(np.asarray(control.ss(A, B[:, -1:], C[-1:], D[-1:, -1:]).dcgain()).ravel()[0]))
+    # e(s) = k_e s^2 / (...) with k_e = 0.01 |G_yu(0)|, realised as z_e = (e / k_e) V, v_s += (G_vu(0) / G_yu(0)) k_e w_e
+    k_e = 0.01 * g_yu
     e = control.ss(control.tf([1.0, 0.0, 0.0], [1.0, 1.4 * w_e, w_e**2]))
     Ae, Be, Ce, De = (np.asarray(M, float) for M in (e.A, e.B, e.C, e.D))
     ne = Ae.shape[0]
@@ -157,7 +160,7 @@ def robust_case(seed):
     Dt[:4, :4] = DD
     Dt[4, -1] = De[0, 0]
     Dt[5:, 5:] = D
-    Dt[5, 4] = k_e  # y += k_e w_e
+    Dt[-1, 4] = k_e * g_vu / g_yu  # v_s += (G_vu(0) / G_yu(0)) k_e w_e: truncated modes seen by the sensor
     P = control.ss(At, Bt, Ct, Dt)
     blocks = [UncertaintyBlock("real", 2), UncertaintyBlock("real", 2), UncertaintyBlock("complex", 1)]
     return P, blocks
@@ -199,6 +202,7 @@ def main(argv=None):
         except SynthesisError as exc:
             row.update(lmi_status="SynthesisError", lmi_time=time.perf_counter() - t0, lmi_error=str(exc)[:120])
         hs = finish_hinfsyn(case.P, started, tmp, args.timeout)
+        shutil.rmtree(tmp, ignore_errors=True)
         row.update({f"hinfsyn_{k}": v for k, v in hs.items()})
         if hs.get("status") == "returned":
             ach = hs.get("achieved", math.inf)

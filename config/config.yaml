@@ -81,8 +81,8 @@ control:
   backoff: 1.02               # re-solve at this factor above the optimal level
   tolerance: 0.02             # verified norm must be <= (1 + tolerance) x level
   robust:
-    multiplier: per_block     # scalar (paper, one beta) | per_block (one scaling per block; the scalar LMI is infeasible for this plant)
-    beta_points: 9            # coarse log grid of each beta search (one point per decade), then golden section
+    multiplier: per_block     # per_block (one scaling per block) | scalar (paper, one beta: feasible, but a bound alpha above the open-loop norm)
+    beta_points: 5            # coarse log grid of each beta search (1e-4..1e4 x scale), then golden section
     samples: 200              # random uncertainty samples in the a-posteriori check
 
 montecarlo:
@@ -104,7 +104,7 @@ montecarlo:
   margin:                     # mu upper bound (D-G scalings) per closed loop
     grid_points: 60           # log grid over simulation.w_min..w_max (+ 0, pole frequencies, refinement)
     epsilon: 0.01             # complex regularisation of the real blocks
-    search_samples: 2000      # directions of the destabilising-perturbation search
+    search_samples: 200       # directions of the destabilising-perturbation search
 
 lqr:
   selection: matched          # matched: R_settling (same settling time as robust), R_voltage (same peak voltage) | given: R

@@ -202,10 +202,29 @@ def _dgkf_feasible(data, gamma):
     return bool(np.max(np.abs(np.linalg.eigvals(X @ Y))) < gamma**2)
 
 
-def riccati_optimum(P, nmeas, ncon, rtol=1e-5):
+def _regularise(data, eps):
+    """Append z_eps = eps u to the outputs and w_eps (eps w_eps into y) to the inputs: the
+    optimum of the regularised problem is an upper bound of the singular optimum and
+    converges to it as eps -> 0."""
+    A, B1, B2, C1, C2, D11, D12, D21 = data
+    n, nw, nz, nu, ny = A.shape[0], B1.shape[1], C1.shape[0], B2.shape[1], C2.shape[0]
+    B1r = np.hstack([B1, np.zeros((n, ny))])
+    C1r = np.vstack([C1, np.zeros((nu, n))])
+    D11r = np.zeros((nz + nu, nw + ny))
+    D11r[:nz, :nw] = D11
+    D12r = np.vstack([D12, eps * np.eye(nu)])
+    D21r = np.hstack([D21, eps * np.eye(ny)])
+    return A, B1r, B2, C1r, C2, D11r, D12r, D21r
+
+
+def riccati_optimum(P, nmeas, ncon, rtol=1e-5, regularise=None):
     """Optimal H-infinity level of a regular problem with D11 = 0 by gamma bisection on
-    the two-Riccati (DGKF) conditions."""
+    the two-Riccati (DGKF) conditions. With ``regularise = eps`` the problem is first
+    regularised (see :func:`_regularise`), which gives an upper bound of the optimum of a
+    singular problem, tight as eps -> 0."""
     data, factor = _simple_scaling(P, nmeas, ncon)
+    if regularise is not None:
+        data = _regularise(data, regularise)
     A, B1, B2, C1, C2, D11, D12, D21 = data
     if np.any(D11):
         raise ValueError("riccati_optimum needs D11 = 0")
@@ -281,8 +300,33 @@ def elimination_optimum(P, nmeas, ncon):
     return float(g.value) / factor
 
 
+def regularised_riccati_optimum(P, nmeas, ncon, eps_list=(1e-2, 1e-3, 1e-4)):
+    """Upper bound of the optimum of a singular problem: the smallest two-Riccati optimum
+    over regularisations eps (scaled units); None if all fail."""
+    vals = []
+    for eps in eps_list:
+        try:
+            vals.append(riccati_optimum(P, nmeas, ncon, regularise=eps))
+        except (RuntimeError, ValueError, np.linalg.LinAlgError):
+            pass
+    return min(vals) if vals else None
+
+
 def reference_optimum(case: PlantCase) -> tuple[float, str]:
-    """Independent optimum: Riccati bisection for regular plants, elimination LMIs else."""
+    """Independent optimum: Riccati bisection for regular plants; for singular plants the
+    smaller of the elimination-LMI infimum and the regularised-Riccati upper bound (the
+    elimination LMI in X, Y alone is poorly conditioned at a singular infimum and can
+    overestimate it)."""
     if case.kind == "regular":
         return riccati_optimum(case.P, case.nmeas, case.ncon), "riccati"
-    return elimination_optimum(case.P, case.nmeas, case.ncon), "elimination_lmi"
+    cands = []
+    try:
+        cands.append((elimination_optimum(case.P, case.nmeas, case.ncon), "elimination_lmi"))
+    except RuntimeError:
+        pass
+    up = regularised_riccati_optimum(case.P, case.nmeas, case.ncon)
+    if up is not None:
+        cands.append((up, "regularised_riccati"))
+    if not cands:
+        raise RuntimeError("no reference optimum")
+    return min(cands)

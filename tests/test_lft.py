@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from piezofgm.errorbound import weight_state_space
 from piezofgm.lft import (
     append_truncation_weights,
+    balance_blocks,
     close_lft,
     modal_lft,
     perturbed_state_space,
@@ -169,3 +170,18 @@ def test_synthesis_blocks():
     blocks = unc.synthesis_blocks()
     assert [(b.kind, b.size) for b in blocks] == [("real", 2), ("real", 1), ("complex", 1)]
     assert blocks[0].repeated
+
+
+def test_balanced_blocks_keep_the_closure():
+    unc = modal_lft([2.0, 6.0], [0.02, 0.03], [1e-5, 2e-5], [0.01, 0.01], [0.01, 0.01], [50.0, 90.0],
+                    0.01, 0.02)
+    unc = append_truncation_weights(unc, {"y": weight_state_space(1e-9, 0.1, 3.0),
+                                          "v_s": weight_state_space(2e-5, 0.1, 3.0)})
+    bal = balance_blocks(unc, np.logspace(-2, 3, 400))
+    assert len(bal.info["block_scaling"]) == len(unc.block_sizes)
+    assert not np.allclose(bal.info["block_scaling"], 1.0)
+    rng = np.random.default_rng(5)
+    w = np.logspace(-1, 2, 9)
+    for _ in range(5):
+        d = list(rng.uniform(-1, 1, len(unc.block_sizes)))
+        np.testing.assert_allclose(freq(close_lft(bal, d), w), freq(close_lft(unc, d), w), rtol=1e-9)

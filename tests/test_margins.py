@@ -119,3 +119,20 @@ def test_input_checks():
     unstable = control.ss([[0.1]], [[1.0, 0.0]], [[1.0], [0.0]], np.zeros((2, 2)))
     with pytest.raises(ValueError, match="not stable"):
         margins.robust_stability_margin(unstable, [("real", 1)], GRID)
+
+
+def test_real_blocks_model_drops_truncation_channels():
+    """Deleting the complex truncation channels equals the LFT without them (chi = 0)."""
+    from piezofgm.errorbound import weight_state_space
+    from piezofgm.simulation import frequency_response
+
+    args = ([6.0, 38.0], [0.01, 0.01], [2e-3, -4e-3], [0.015, 0.015], [0.015, 0.015], [50.0, 180.0], 0.01, 0.01)
+    plain = lft.modal_lft(*args)
+    full = lft.append_truncation_weights(plain, {"y": weight_state_space(1e-6, 100.0, 0.7),
+                                                 "v_s": weight_state_space(1e-2, 100.0, 0.7)})
+    assert "complex" in full.block_kinds
+    Mr, q, blocks, names = margins.real_blocks_model(full)
+    assert q == plain.n_delta and blocks == list(zip(plain.block_kinds, plain.block_sizes))
+    assert names == list(plain.block_names)
+    w = np.logspace(-1, 3, 30)
+    np.testing.assert_allclose(frequency_response(Mr, w), frequency_response(plain.M, w), rtol=1e-9, atol=1e-14)

@@ -40,11 +40,16 @@ set-resources:
     mem_mb: 4000
 
 # Stages that take seconds per case are submitted together: one SLURM job
-# per group instance instead of one per n.
+# for up to N independent jobs of a group instead of one per n (the modal
+# database, the reductions) or per figure.
 groups:
   modal: modal_per_n
-  reduction: control_per_n
-  closedloop: control_per_n
+  reduction: reduction_per_n
+  figure_fig01: figures
+  figure_fig02: figures
+  figure_fig03: figures
+  figure_fig04: figures
 group-components:
   modal_per_n: 10
-  control_per_n: 5
+  reduction_per_n: 10
+  figures: 12

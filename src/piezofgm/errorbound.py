@@ -24,8 +24,15 @@ Note on low frequencies: a high-pass weight vanishes like ``omega^2`` at low
 frequency while the truncation error tends to the static residual of the
 dropped modes, ``sum_j c_j b_j / omega_j^2`` (nonzero). No weight of this form
 bounds the error down to ``omega = 0``; the bound is fitted and claimed on
-the grid ``[omega_lo, omega_hi]`` only, and :func:`fit_error_bound` reports the
-ratio at the lower end and the static residual.
+the grid ``[omega_lo, omega_hi]`` only, and the reduction stage reports the
+static residual next to the fit.
+
+On the beam plants the truncation error of the actuator channels is nearly
+flat (the static residual, then resonant peaks of decreasing height): the
+tightest member of the family then puts ``omega_e`` at (or near) the low end
+of the search range, i.e. an almost constant weight ``k`` above ``omega_e``
+with the ``omega^2`` roll-off covering the residual at the lowest grid
+frequencies. ``ErrorBoundFit.info['at_omega_bound']`` flags this case.
 """
 
 from __future__ import annotations

@@ -71,6 +71,7 @@ __all__ = [
     "modal_lft",
     "modal_lft_from_result",
     "append_truncation_weights",
+    "balance_blocks",
     "close_lft",
     "perturbed_state_space",
     "uncertain_model_to_dataset",
@@ -361,6 +362,60 @@ def append_truncation_weights(
     info = dict(unc.info)
     info["truncation_outputs"] = list(weights)
     return UncertainModel(M2, tuple(kinds), tuple(sizes), tuple(names), unc.form, info)
+
+
+def balance_blocks(unc: UncertainModel, w: ArrayLike) -> UncertainModel:
+    """Rescale each block's channels so that its two sides have equal gain.
+
+    For block ``b`` with channels ``z_b = Delta_b^-1 w_b`` the scaling
+    ``z_b -> s_b z_b``, ``w_b -> s_b w_b`` leaves the uncertainty set unchanged
+    (``s_b`` commutes with the block). ``s_b = sqrt(g_b / h_b)`` equalises
+    ``h_b = max_w |V -> z_b|`` (from the actuator) and ``g_b = max_w |w_b -> v_s|``
+    (to the sensor; ``w_b -> y`` for a block that does not reach the sensor):
+    a plant-based normalisation of the blocks, which a single S-procedure
+    multiplier (the paper's ``beta``) needs, since it weighs all blocks alike.
+
+    Parameters
+    ----------
+    unc : UncertainModel
+        Uncertain model.
+    w : array_like
+        Frequency grid (rad/s) of the gain estimates.
+
+    Returns
+    -------
+    UncertainModel
+        Same blocks and closure ``F_u(M, Delta)``; ``info['block_scaling']``
+        holds the ``s_b``.
+    """
+    from .simulation import frequency_response
+
+    M = unc.M
+    nd = unc.n_delta
+    F = frequency_response(M, np.asarray(w, float))
+    ins, outs = list(M.input_labels), list(M.output_labels)
+    iV, iy, isn = ins.index("V"), outs.index("y"), outs.index("v_s")
+    edges = np.cumsum((0,) + tuple(unc.block_sizes))
+    s = np.ones(nd)
+    scal = []
+    for a, e in zip(edges[:-1], edges[1:]):
+        h = float(np.abs(F[a:e, iV, :]).max())
+        g = float(np.abs(F[isn, a:e, :]).max())
+        if g == 0.0:
+            g = float(np.abs(F[iy, a:e, :]).max())
+        sb = np.sqrt(g / h) if (h > 0 and g > 0) else 1.0
+        s[a:e] = sb
+        scal.append(float(sb))
+    A, B, C, D = (np.asarray(X, float).copy() for X in (M.A, M.B, M.C, M.D))
+    B[:, :nd] /= s[None, :]
+    C[:nd] *= s[:, None]
+    D[:nd, :] *= s[:, None]
+    D[:, :nd] /= s[None, :]
+    M2 = control.ss(A, B, C, D, inputs=ins, outputs=outs, states=list(M.state_labels),
+                    name=M.name)
+    info = dict(unc.info)
+    info["block_scaling"] = scal
+    return UncertainModel(M2, unc.block_kinds, unc.block_sizes, unc.block_names, unc.form, info)
 
 
 def close_lft(unc: UncertainModel, deltas: ArrayLike | Sequence) -> control.StateSpace:

@@ -56,6 +56,7 @@ __all__ = [
     "destabilizing_search",
     "regularize",
     "mu_peak_bound",
+    "real_blocks_model",
 ]
 
 
@@ -475,9 +476,11 @@ def destabilizing_search(
     k_max: float,
     samples: int = 2000,
     rng: np.random.Generator | None = None,
-    scan_points: int = 60,
-    iterations: int = 40,
+    scan_points: int = 24,
+    iterations: int = 30,
     max_vertices: int = 4096,
+    refine_best: int = 16,
+    k_min: float | None = None,
 ) -> tuple[float, NDArray[np.float64] | None]:
     """Smallest destabilising real perturbation found by a directional search.
 
@@ -496,9 +499,16 @@ def destabilizing_search(
     rng : numpy.random.Generator, optional
         Generator of the random directions (default seeded 0).
     scan_points, iterations : int, optional
-        Points of the scan in ``k`` and bisection steps.
+        Points of the log-spaced scan in ``k`` (from ``k_min``, default
+        ``k_max / 1000``, to ``k_max``) and bisection steps.
     max_vertices : int, optional
         All ``2^nblocks`` vertices are tried if there are at most this many.
+    refine_best : int, optional
+        The bisection refines the directions that destabilise earliest in
+        the scan (this many).
+    k_min : float, optional
+        Start of the scan (e.g. the guaranteed margin: nothing smaller can
+        destabilise).
 
     Returns
     -------
@@ -531,10 +541,11 @@ def destabilizing_search(
         Acl = lft_closed_matrix(A, B1, C1, D11, _channel_values(dd * scales[:, None], bl))
         return np.linalg.eigvals(Acl).real.max(axis=1) >= 0
 
-    ks = np.linspace(0.0, float(k_max), int(scan_points) + 1)[1:]
+    k_lo = float(k_max) * 1e-3 if k_min is None else max(float(k_min), 1e-12)
+    ks = np.geomspace(k_lo, float(k_max), int(scan_points))
     first = np.full(dirs.shape[0], np.inf)
     lo = np.zeros(dirs.shape[0])
-    for k in ks:  # scan (batched over directions)
+    for k in ks:  # scan (batched over the directions not yet destabilised)
         todo = ~np.isfinite(first)
         if not todo.any():
             break
@@ -545,7 +556,9 @@ def destabilizing_search(
     hit = np.isfinite(first)
     if not hit.any():
         return np.inf, None
+    # refine the most promising directions only
     idx = np.flatnonzero(hit)
+    idx = idx[np.argsort(first[idx], kind="stable")[: int(refine_best)]]
     a, b = lo[idx], first[idx]
     dd = dirs[idx]
     for _ in range(int(iterations)):
@@ -680,7 +693,7 @@ def robust_stability_margin(
     rtol: float = 2e-3,
     add_pole_frequencies: bool = True,
     search_k_max: float | None = None,
-    search_samples: int = 2000,
+    search_samples: int = 200,
     rng: np.random.Generator | None = None,
 ) -> MarginResult:
     """Guaranteed robust stability margin (mu upper bound) and a destabilising bound.
@@ -706,7 +719,9 @@ def robust_stability_margin(
     add_pole_frequencies : bool, optional
         Add the imaginary parts of the nominal poles inside the grid range.
     search_k_max : float, optional
-        Run :func:`destabilizing_search` up to this scale (None: skip).
+        Run :func:`destabilizing_search` up to this scale (None: skip). The
+        frequency at which the perturbation found puts a pole on the
+        imaginary axis, and a +-3 % band around it, join the grid.
     search_samples : int, optional
         Random directions of the search.
     rng : numpy.random.Generator, optional
@@ -728,6 +743,20 @@ def robust_stability_margin(
     if add_pole_frequencies and A.size:
         wp = np.abs(np.linalg.eigvals(A).imag)
         grid.append(wp[(wp >= w.min()) & (wp <= w.max())])
+    scale, delta, w_cross = np.inf, None, np.nan
+    if search_k_max is not None:
+        # the lower-bound search first: the frequency where its perturbation puts a pole
+        # on the imaginary axis is where mu peaks, and the gridded upper bound must see it
+        scale, delta = destabilizing_search(sys, bl, k_max=search_k_max, samples=search_samples, rng=rng)
+        if delta is not None:
+            B1 = np.asarray(sys.B, float)[:, :q]
+            C1 = np.asarray(sys.C, float)[:q]
+            D11 = np.asarray(sys.D, float)[:q, :q]
+            Ac = lft_closed_matrix(A, B1, C1, D11, _channel_values(delta[None, :], bl))[0]
+            lam = np.linalg.eigvals(Ac)
+            w_cross = float(abs(lam[np.argmax(lam.real)].imag))
+            grid.append(w_cross * (1.0 + np.linspace(-0.03, 0.03, 15)))
+            grid.append([w_cross])
     wg = np.unique(np.concatenate(grid))
     sub = control.ss(sys.A, np.asarray(sys.B)[:, :q], np.asarray(sys.C)[:q], np.asarray(sys.D)[:q, :q])
 
@@ -762,10 +791,41 @@ def robust_stability_margin(
         mu_peak=float(levels[k]),
         w_peak=float(wg[k]),
         guaranteed_margin=float(1.0 / levels[k]) if levels[k] > 0 else np.inf,
-        info={"rtol": rtol, "grid_points": int(wg.size), "epsilon": float(epsilon)},
+        info={"rtol": rtol, "grid_points": int(wg.size), "epsilon": float(epsilon),
+              "crossing_frequency": w_cross},
+        destabilizing_scale=scale,
+        destabilizing_delta=delta,
     )
-    if search_k_max is not None:
-        scale, delta = destabilizing_search(sys, bl, k_max=search_k_max, samples=search_samples, rng=rng)
-        res.destabilizing_scale = scale
-        res.destabilizing_delta = delta
     return res
+
+
+def real_blocks_model(unc) -> tuple[control.StateSpace, int, list[tuple[str, int]], list[str]]:
+    """The uncertain model restricted to its real (modal-parameter) blocks.
+
+    Deleting the channels of the complex (truncation-weight) blocks is closing
+    them with ``chi = 0``: the model seen by the real modal uncertainty alone.
+
+    Parameters
+    ----------
+    unc : piezofgm.lft.UncertainModel
+        Uncertain model (inputs ``[w_delta..., 'V', 'f']``).
+
+    Returns
+    -------
+    M : control.StateSpace
+        Inputs ``[w_real..., 'V', 'f']``, outputs ``[z_real..., 'y', 'v_s']``.
+    q : int
+        Number of real channels.
+    blocks : list of (str, int)
+        The real blocks (kind, size).
+    names : list of str
+        Their names.
+    """
+    offs = np.cumsum([0] + list(unc.block_sizes))
+    keep = [j for i, k in enumerate(unc.block_kinds) if k == "real" for j in range(offs[i], offs[i + 1])]
+    ins = keep + [unc.n_delta, unc.n_delta + 1]
+    M = unc.M
+    Mr = control.ss(M.A, np.asarray(M.B)[:, ins], np.asarray(M.C)[ins, :], np.asarray(M.D)[np.ix_(ins, ins)])
+    blocks = [(k, int(s)) for k, s in zip(unc.block_kinds, unc.block_sizes) if k == "real"]
+    names = [str(nm) for k, nm in zip(unc.block_kinds, unc.block_names) if k == "real"]
+    return Mr, len(keep), blocks, names

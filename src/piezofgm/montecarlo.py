@@ -10,8 +10,7 @@ Two levels of uncertainty are sampled:
 * **material level** -- the constituent properties (E and rho of the two
   surfaces, the power-law index, the piezo-layer properties) are drawn with
   relative spreads, and the finite-element model is solved again per sample
-  (done by the caller; this module provides the sampling and the batched
-  evaluation of the resulting models).
+  (:func:`material_models`).
 
 Every sample's full-order modal model is closed with a fixed controller (an
 output-feedback :class:`control.StateSpace` ``V = K v_s``, or a state

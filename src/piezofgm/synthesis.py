@@ -429,10 +429,28 @@ def _slowest_decay(A):
 # --------------------------------------------------------------------------------------
 
 
+def _regularized(data, r):
+    """Scaled data with the extra outputs ``r u`` and inputs ``r w_r`` (into ``y``).
+
+    The closed loop of the original plant is a sub-block of the regularised one, so a
+    controller certified at a level for the regularised problem achieves it on the
+    original plant; the regularised optimum tends to the singular infimum as r -> 0.
+    """
+    A, B1, B2, C1, C2, D11, D12, D21 = data
+    n, nw, nz, nu, ny = A.shape[0], B1.shape[1], C1.shape[0], B2.shape[1], C2.shape[0]
+    B1r = np.hstack([B1, np.zeros((n, ny))])
+    C1r = np.vstack([C1, np.zeros((nu, n))])
+    D11r = np.zeros((nz + nu, nw + ny))
+    D11r[:nz, :nw] = D11
+    D12r = np.vstack([D12, r * np.eye(nu)])
+    D21r = np.hstack([D21, r * np.eye(ny)])
+    return A, B1r, B2, C1r, C2, D11r, D12r, D21r
+
+
 class _Core:
     """Scaled problem data shared by nominal and robust synthesis."""
 
-    def __init__(self, P, nmeas, ncon, blocks_sizes, eps):
+    def __init__(self, P, nmeas, ncon, blocks_sizes, eps, regularize=0.0):
         t0 = time.perf_counter()
         A, B, C, D, nmeas, ncon = _plant_data(P, nmeas, ncon)
         self.P = P
@@ -473,6 +491,7 @@ class _Core:
         self.scaling = _compute_scaling(A, B, C, D0, in_groups, out_groups, coupled)
         self.t_scaling = time.perf_counter() - t0
         self.eps = eps
+        self.regularize = float(regularize)
         self.perf_in = np.arange(n_unc, nw)
         self.perf_out = np.arange(n_unc, nz)
         self.t_build = 0.0
@@ -489,7 +508,10 @@ class _Core:
         self.scaled = (As, Bs[:, :nw], Bs[:, nw:], Cs[:nz], Cs[nz:], Ds[:nz, :nw], Ds[:nz, nw:], Ds[nz:, :nw])
         self.perf_factor = float(self.scaling.ti[self.perf_in[0]] * self.scaling.to[self.perf_out[0]])
         beta = None if self.n_unc == 0 or not hasattr(self, "lmi") else self.lmi.p_beta.value
-        self.lmi = _LMIProblem(*self.scaled, n_unc=self.n_unc, eps=self.eps)
+        data = self.scaled
+        if self.regularize > 0:
+            data = _regularized(data, self.regularize)
+        self.lmi = _LMIProblem(*data, n_unc=self.n_unc, eps=self.eps)
         if beta is not None:
             self.lmi.set_beta(beta)
         self.t_build += time.perf_counter() - t0
@@ -685,12 +707,14 @@ def hinfsyn_lmi(
     nmeas: int,
     ncon: int,
     *,
-    backoff: float = 1.01,
-    retry_backoffs: Sequence[float] = (1.03, 1.1),
+    backoff: float = 1.005,
+    retry_backoffs: Sequence[float] = (1.01, 1.02, 1.05, 1.1),
     tol: float = 0.02,
     stability_margin: float = 1e-3,
     eps: float = 1e-8,
     rho_factor: float = 3.0,
+    refine_steps: int = 6,
+    regularize: float = 0.0,
     solver: str = "CLARABEL",
     solver_options: dict[str, Any] | None = None,
 ):
@@ -709,11 +733,11 @@ def hinfsyn_lmi(
         Number of control inputs (last inputs of ``P``).
     backoff : float, optional
         The controller is computed at the level ``backoff * gamma_lmi`` above the
-        LMI optimum ``gamma_lmi`` (default 1.01), where the conditioning of the
+        LMI optimum ``gamma_lmi`` (default 1.005), where the conditioning of the
         coupling ``[[X, I], [I, Y]]`` is maximised.
     retry_backoffs : sequence of float, optional
         Larger back-off factors tried in turn if the verification fails
-        (default ``(1.03, 1.1)``).
+        (default ``(1.01, 1.02, 1.05, 1.1)``).
     tol : float, optional
         Verification tolerance: the achieved closed-loop norm must be at most
         ``(1 + tol) * level`` (default 0.02).
@@ -728,6 +752,16 @@ def hinfsyn_lmi(
         level is computed, then ``t`` is maximised in ``[[X, I], [I, Y]] >= t I``
         with ``X, Y <= rho_factor * rho_min I`` (default 3). If that fails, any
         strictly feasible point at the level is used.
+    refine_steps : int, optional
+        If the minimisation of the level ends with a status other than
+        ``'optimal'``, the optimum is refined by this many bisection steps on
+        ``[gamma_lmi / 1.1, gamma_lmi]`` with the feasibility LMI (default 6; 0
+        disables).
+    regularize : float, optional
+        If positive, the LMI is solved for the plant augmented with the outputs
+        ``r u`` and the inputs ``r w_r`` entering ``y`` (scaled units), which bounds
+        the controller gain of singular problems; the achieved norm on ``P`` is
+        still verified (default 0: no regularisation).
     solver : str, optional
         cvxpy solver name (default ``'CLARABEL'``).
     solver_options : dict, optional
@@ -772,9 +806,11 @@ def hinfsyn_lmi(
         backoff, retry_backoffs, tol, stability_margin, eps
     )
     rho_factor = _check_float(rho_factor, "rho_factor", low=1.0, low_open=False)
+    refine_steps = _check_int(refine_steps, "refine_steps", low=0)
+    regularize = _check_float(regularize, "regularize", low=0.0, low_open=False, high=1.0)
     solver_options = dict(solver_options or {})
     t_start = time.perf_counter()
-    core = _Core(P, nmeas, ncon, [], eps)
+    core = _Core(P, nmeas, ncon, [], eps, regularize)
     lmi = core.lmi
     info: dict[str, Any] = {"times": {"scaling": core.t_scaling, "build": core.t_build}}
     status, dt = lmi.solve(lmi.prob_min, solver, solver_options)
@@ -807,6 +843,23 @@ def hinfsyn_lmi(
             )
         g_opt = float(lmi.vars["g"].value)
     info["times"]["build"] = core.t_build
+    if info["solver_status"] != "optimal" and refine_steps:
+        # An inaccurate minimisation (typical of singular problems, whose infimum is
+        # approached with unbounded X, Y) overestimates the optimum: refine it by
+        # bisection with the feasibility LMI (the controller is verified in any case).
+        t0 = time.perf_counter()
+        lo, hi = g_opt / 1.1, g_opt
+        for _ in range(refine_steps):
+            mid = math.sqrt(lo * hi)
+            lmi.p_level.value = mid
+            st, _ = lmi.solve(lmi.prob_feas, solver, solver_options)
+            if st in _OK + _INACCURATE and lmi.vars["X"].value is not None:
+                hi = mid
+            else:
+                lo = mid
+        info["times"]["refine"] = time.perf_counter() - t0
+        info["refined_from"] = g_opt / core.perf_factor
+        g_opt = hi
     info["lmi_optimum"] = g_opt / core.perf_factor
     info["conditioning"] = {"scaling": core.scaling.condition()}
     margin = stability_margin * core.slow
@@ -890,8 +943,6 @@ def _achieved_alpha(CL, n_unc, beta_ch, alpha_hint, rtol=1e-5):
     """Smallest alpha certified by the scaled small-gain condition for fixed multipliers."""
     import control
 
-    nz = CL.noutputs
-    nw = CL.ninputs
     perf = control.ss(np.asarray(CL.A, float), np.asarray(CL.B, float)[:, n_unc:],
                       np.asarray(CL.C, float)[n_unc:], np.asarray(CL.D, float)[n_unc:, n_unc:])
     nominal_perf = hinf_norm(perf, rtol=1e-7)[0]
@@ -912,7 +963,6 @@ def _achieved_alpha(CL, n_unc, beta_ch, alpha_hint, rtol=1e-5):
             hi = mid
         else:
             lo = mid
-    del nz, nw
     return hi, nominal_perf
 
 
@@ -1006,8 +1056,8 @@ def robust_hinfsyn_lmi(
     beta_grid: int = 7,
     beta_tol: float = 0.05,
     sweeps: int = 1,
-    backoff: float = 1.01,
-    retry_backoffs: Sequence[float] = (1.03, 1.1),
+    backoff: float = 1.005,
+    retry_backoffs: Sequence[float] = (1.01, 1.02, 1.05, 1.1),
     tol: float = 0.02,
     stability_margin: float = 1e-3,
     eps: float = 1e-8,

@@ -88,8 +88,12 @@ def copy_run(src: Path, dest: Path) -> Path:
     return dest
 
 
+EXTRA_ENV: dict[str, str] = {}
+
+
 def env() -> dict:
     e = dict(os.environ)
+    e.update(EXTRA_ENV)
     e["PATH"] = str(Path(sys.executable).parent) + os.pathsep + e.get("PATH", "")
     e.setdefault("MPLBACKEND", "Agg")
     return e
@@ -322,5 +326,18 @@ def edit_config(workdir: Path, edit) -> dict:
 def cluster_run(tiny_run, tmp_path_factory) -> Path:
     """The tiny pipeline built from scratch through profiles/local-cluster."""
     wd = make_workflow(tmp_path_factory.mktemp("cluster") / "wf")
-    run_snakemake(wd, "--profile", "profiles/local-cluster", "--jobs", "2")
+    # The job groups of the SLURM profile, so that grouped jobs are shown to
+    # run from their declared inputs too.
+    slurm = yaml.safe_load((ROOT / "profiles" / "slurm" / "config.yaml").read_text())
+    names = rule_names(wd)
+    groups = {r: g for r, g in slurm.get("groups", {}).items() if r in names}
+    args = ["--profile", "profiles/local-cluster", "--jobs", "2"]
+    if groups:
+        used = set(groups.values())
+        args += ["--groups", *(f"{r}={g}" for r, g in groups.items())]
+        args += [
+            "--group-components",
+            *(f"{g}={k}" for g, k in slurm.get("group-components", {}).items() if g in used),
+        ]
+    run_snakemake(wd, *args)
     return wd

@@ -70,6 +70,11 @@ def test_killed_run_resumes_to_the_clean_result(tiny_run, tmp_path):
     for p in (wd / "results").rglob("*"):
         if p.is_file() and not p.name.endswith(".part"):
             _valid(p)
+    # A killed Snakemake leaves its lock (it cannot tell a crash from a
+    # concurrent run): the user removes it, then reruns.
+    locked = run_snakemake(wd, "--cores", "2", check=False)
+    assert locked.returncode != 0 and "--unlock" in locked.stdout + locked.stderr
+    run_snakemake(wd, "--unlock")
     run_snakemake(wd, "--cores", "2")
     assert not list((wd / "results").rglob(".*.part")), "temporary files left behind"
     assert_same_results(tiny_run, wd)

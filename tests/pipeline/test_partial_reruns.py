@@ -8,6 +8,8 @@ use the key, and every rule downstream of them, and nothing else.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from conftest import (
     copy_run,
@@ -147,3 +149,25 @@ def test_rebuilt_upstream_with_identical_content_triggers_nothing(wd):
         assert (wd / t).stat().st_mtime_ns > mtime, f"{t} was not rebuilt"
         assert (wd / t).read_bytes() == data, f"{t} changed content when rebuilt"
     assert planned_jobs(wd) == {}
+
+
+def test_library_code_change_reruns_the_rules_importing_it(wd, monkeypatch):
+    # A copy of the library, first identical (nothing to do), then with a
+    # change in the plotting package: exactly the figure rules rerun.
+    import shutil
+
+    import conftest
+
+    import piezofgm
+
+    figures = figure_rules(rule_outputs(wd))
+    if not figures:
+        pytest.skip("no figure rules in the workflow yet")
+    src = wd.parent / "lib"
+    shutil.copytree(Path(piezofgm.__file__).parent, src / "piezofgm",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    monkeypatch.setitem(conftest.EXTRA_ENV, "PYTHONPATH", str(src))
+    assert planned_jobs(wd) == {}
+    init = src / "piezofgm" / "plotting" / "__init__.py"
+    init.write_text(init.read_text() + "\n# a changed line\n")
+    assert set(planned_jobs(wd)) == figures

@@ -10,6 +10,12 @@ rule closedloop:
         robust=f"{RESULTS}/synthesis/robust_n{{n}}.nc",
     output:
         f"{RESULTS}/closedloop/closedloop_n{{n}}.nc",
+    log:
+        f"{RESULTS}/logs/closedloop/n{{n}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/closedloop/n{{n}}.tsv"
+    conda:
+        "../envs/piezofgm.yaml"
     params:
         t_end=config["simulation"]["t_end"],
         dt=config["simulation"]["dt"],
@@ -20,12 +26,6 @@ rule closedloop:
         impulse=config["loads"]["impulse"],
         modes=config["reduction"]["modes"],
         code=code_digest("metrics", "modal", "simulation", "statespace"),
-    log:
-        f"{RESULTS}/logs/closedloop/n{{n}}.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/closedloop/n{{n}}.tsv"
-    conda:
-        "../envs/piezofgm.yaml"
     script:
         "../scripts/closedloop.py"
 
@@ -39,16 +39,14 @@ rule control_claims:
         reduction=expand(f"{RESULTS}/reduction/reduction_n{{n}}.nc", n=_CONTROL_N),
     output:
         f"{RESULTS}/claims/control_claims.csv",
-    params:
-        n_values=config["control"]["n_values"],
-        n_reference=config["control"]["n_reference"],
-        code=code_digest("metrics"),
     log:
         f"{RESULTS}/logs/control_claims/control_claims.log",
     benchmark:
         f"{RESULTS}/benchmarks/control_claims/control_claims.tsv"
     conda:
         "../envs/piezofgm.yaml"
+    params:
+        code=code_digest(),
     script:
         "../scripts/control_claims.py"
 

@@ -24,18 +24,18 @@ for _fig, _src in _FIG_CONTROL.items():
             _src,
         output:
             _fig_outputs(_fig),
-        params:
-            figure=_fig,
-            n=config["control"]["n_reference"],
-            dpi=config["figures"]["dpi"],
-            style=config["figures"]["style"],
-            code=code_digest("plotting"),
         log:
             f"{RESULTS}/logs/figures/{_fig}.log",
         benchmark:
             f"{RESULTS}/benchmarks/figures/{_fig}.tsv"
         conda:
             "../envs/piezofgm.yaml"
+        params:
+            figure=_fig,
+            n=config["control"]["n_reference"],
+            dpi=config["figures"]["dpi"],
+            style=config["figures"]["style"],
+            code=code_digest("plotting"),
         script:
             "../scripts/figures_control.py"
 

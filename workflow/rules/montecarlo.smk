@@ -4,15 +4,14 @@
 # margins (structured singular value) checked against the samples.
 
 
-def _physics(cfg):
-    """The config sections a finite-element solve of a material sample uses."""
-    return {
-        "beam": cfg["beam"],
-        "piezo": cfg["piezo"],
-        "damping": cfg["damping"],
-        "loads": cfg["loads"],
-        "modal": {"shape_points": cfg["modal"]["shape_points"]},
-    }
+# The config sections a finite-element solve of a material sample uses.
+_PHYSICS = {
+    "beam": config["beam"],
+    "piezo": config["piezo"],
+    "damping": config["damping"],
+    "loads": config["loads"],
+    "modal": {"shape_points": config["modal"]["shape_points"]},
+}
 
 
 rule montecarlo:
@@ -22,20 +21,35 @@ rule montecarlo:
         robust=f"{RESULTS}/synthesis/robust_n{{n}}.nc",
     output:
         f"{RESULTS}/montecarlo/montecarlo_n{{n}}.nc",
-    params:
-        montecarlo={k: v for k, v in config["montecarlo"].items() if k != "margin"},
-        simulation=config["simulation"],
-        reduction={"modes": config["reduction"]["modes"], "uncertainty": config["reduction"]["uncertainty"]},
-        impulse=config["loads"]["impulse"],
-        physics=_physics(config),
-        code=code_digest("montecarlo", "simulation", "metrics", "modal", "fe", "materials", "piezo",
-                         "statespace", "hinfnorm"),
     log:
         f"{RESULTS}/logs/montecarlo/n{{n}}.log",
     benchmark:
         f"{RESULTS}/benchmarks/montecarlo/n{{n}}.tsv"
     conda:
         "../envs/piezofgm.yaml"
+    params:
+        montecarlo={k: v for k, v in config["montecarlo"].items() if k != "margin"},
+        simulation={
+            k: config["simulation"][k]
+            for k in ("t_end", "dt", "w_min", "w_max", "settling_band")
+        },
+        reduction={
+            "modes": config["reduction"]["modes"],
+            "uncertainty": config["reduction"]["uncertainty"],
+        },
+        impulse=config["loads"]["impulse"],
+        physics=_PHYSICS,
+        code=code_digest(
+            "montecarlo",
+            "simulation",
+            "metrics",
+            "modal",
+            "fe",
+            "materials",
+            "piezo",
+            "statespace",
+            "hinfnorm",
+        ),
     script:
         "../scripts/montecarlo.py"
 
@@ -49,19 +63,21 @@ rule margins:
         montecarlo=f"{RESULTS}/montecarlo/montecarlo_n{{n}}.nc",
     output:
         f"{RESULTS}/margins/margins_n{{n}}.nc",
-    params:
-        margin=config["montecarlo"]["margin"],
-        seed=config["montecarlo"]["seed"],
-        modes=config["reduction"]["modes"],
-        w_min=config["simulation"]["w_min"],
-        w_max=config["simulation"]["w_max"],
-        code=code_digest("margins", "lft", "statespace", "simulation", "montecarlo", "modal"),
     log:
         f"{RESULTS}/logs/margins/n{{n}}.log",
     benchmark:
         f"{RESULTS}/benchmarks/margins/n{{n}}.tsv"
     conda:
         "../envs/piezofgm.yaml"
+    params:
+        margin=config["montecarlo"]["margin"],
+        seed=config["montecarlo"]["seed"],
+        modes=config["reduction"]["modes"],
+        w_min=config["simulation"]["w_min"],
+        w_max=config["simulation"]["w_max"],
+        code=code_digest(
+            "margins", "lft", "statespace", "simulation", "montecarlo", "modal"
+        ),
     script:
         "../scripts/margins.py"
 

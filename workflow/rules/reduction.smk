@@ -7,21 +7,22 @@ rule reduction:
         modal=f"{RESULTS}/modal/modal_n{{n}}.nc",
     output:
         f"{RESULTS}/reduction/reduction_n{{n}}.nc",
-    params:
-        modes=config["reduction"]["modes"],
-        uncertainty=config["reduction"]["uncertainty"],
-        error_bound=config["reduction"]["error_bound"],
-        code=code_digest("errorbound", "lft", "modal", "statespace", "simulation"),
     log:
         f"{RESULTS}/logs/reduction/n{{n}}.log",
     benchmark:
         f"{RESULTS}/benchmarks/reduction/n{{n}}.tsv"
     conda:
         "../envs/piezofgm.yaml"
+    params:
+        modes=config["reduction"]["modes"],
+        uncertainty=config["reduction"]["uncertainty"],
+        error_bound=config["reduction"]["error_bound"],
+        code=code_digest("errorbound", "lft", "modal", "statespace", "simulation"),
     script:
         "../scripts/reduction.py"
 
 
 FINAL_TARGETS.extend(
-    f"{RESULTS}/reduction/reduction_n{nstr(n)}.nc" for n in config["control"]["n_values"]
+    f"{RESULTS}/reduction/reduction_n{nstr(n)}.nc"
+    for n in config["control"]["n_values"]
 )

@@ -1,39 +1,37 @@
 # Stage `synthesis` (one job per n of control.n_values and kind): LMI H-infinity
-# controllers, written only after verification. nominal: reduced model;
-# robust: uncertain reduced model + e(s), must stabilise the full-order model.
-
-
-def _synthesis_input(wildcards):
-    inp = {"modal": f"{RESULTS}/modal/modal_n{wildcards.n}.nc"}
-    if wildcards.kind == "robust":
-        inp["reduction"] = f"{RESULTS}/reduction/reduction_n{wildcards.n}.nc"
-    return inp
-
-
-def _robust_only(value):
-    return lambda wildcards: value if wildcards.kind == "robust" else {}
+# controllers, written only after verification. nominal: reduced model (modal
+# artifact only); robust: uncertain reduced model + e(s) (reduction artifact),
+# must stabilise the full-order model. The robust-only inputs and params are
+# empty for kind = nominal, so that their edits do not rerun nominal designs.
 
 
 rule synthesis:
     input:
-        unpack(_synthesis_input),
+        modal=f"{RESULTS}/modal/modal_n{{n}}.nc",
+        reduction=lambda wc: (
+            [f"{RESULTS}/reduction/reduction_n{wc.n}.nc"]
+            if wc.kind == "robust"
+            else []
+        ),
     output:
         f"{RESULTS}/synthesis/{{kind}}_n{{n}}.nc",
-    params:
-        modes=config["reduction"]["modes"],
-        effort_weight=config["control"]["effort_weight"],
-        noise_weight=config["control"]["noise_weight"],
-        backoff=config["control"]["backoff"],
-        tolerance=config["control"]["tolerance"],
-        robust=_robust_only(config["control"]["robust"]),
-        uncertainty=_robust_only(config["reduction"]["uncertainty"]),
-        code=code_digest("synthesis", "hinfnorm", "lft", "modal", "statespace"),
     log:
         f"{RESULTS}/logs/synthesis/{{kind}}_n{{n}}.log",
     benchmark:
         f"{RESULTS}/benchmarks/synthesis/{{kind}}_n{{n}}.tsv"
     conda:
         "../envs/piezofgm.yaml"
+    params:
+        modes=config["reduction"]["modes"],
+        effort_weight=config["control"]["effort_weight"],
+        noise_weight=config["control"]["noise_weight"],
+        backoff=config["control"]["backoff"],
+        tolerance=config["control"]["tolerance"],
+        robust=lambda wc: config["control"]["robust"] if wc.kind == "robust" else {},
+        uncertainty=lambda wc: (
+            config["reduction"]["uncertainty"] if wc.kind == "robust" else {}
+        ),
+        code=code_digest("synthesis", "hinfnorm", "lft", "modal", "statespace"),
     script:
         "../scripts/synthesis.py"
 

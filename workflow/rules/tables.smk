@@ -1,1 +1,41 @@
-# rules of the tables stage (to be written)
+# Stage `tables`: the control comparison table and the complete claims table.
+
+_TABLE_N = [nstr(n) for n in config["control"]["n_values"]]
+
+
+rule tables:
+    input:
+        closedloop=expand(f"{RESULTS}/closedloop/closedloop_n{{n}}.nc", n=_TABLE_N),
+        montecarlo=expand(f"{RESULTS}/montecarlo/montecarlo_n{{n}}.nc", n=_TABLE_N),
+        margins=expand(f"{RESULTS}/margins/margins_n{{n}}.nc", n=_TABLE_N),
+        lqr=expand(f"{RESULTS}/lqr/lqr_n{{n}}.nc", n=_TABLE_N),
+        control_claims=f"{RESULTS}/claims/control_claims.csv",
+    output:
+        comparison_csv=f"{RESULTS}/tables/control_comparison.csv",
+        comparison_md=f"{RESULTS}/tables/control_comparison.md",
+        claims_csv=f"{RESULTS}/tables/claims.csv",
+        claims_md=f"{RESULTS}/tables/claims.md",
+    log:
+        f"{RESULTS}/logs/tables/tables.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/tables/tables.tsv"
+    conda:
+        "../envs/piezofgm.yaml"
+    params:
+        n_values=config["control"]["n_values"],
+        n_reference=config["control"]["n_reference"],
+        settling_band=config["simulation"]["settling_band"],
+        code=code_digest("metrics"),
+    script:
+        "../scripts/tables.py"
+
+
+FINAL_TARGETS.extend(
+    f"{RESULTS}/tables/{name}"
+    for name in (
+        "control_comparison.csv",
+        "control_comparison.md",
+        "claims.csv",
+        "claims.md",
+    )
+)

@@ -8,7 +8,6 @@ the Monte Carlo samples are checked against the guarantee.
 """
 
 
-import control
 import numpy as np
 import xarray as xr
 
@@ -23,19 +22,6 @@ CONTROLLERS = ("nominal", "robust")
 
 def _v(dims, data, units, long_name):
     return (dims, np.asarray(data), {"units": units, "long_name": long_name})
-
-
-def real_part_model(unc):
-    """The uncertain model restricted to its real (modal) blocks."""
-    offs = np.cumsum([0] + list(unc.block_sizes))
-    keep = [j for i, k in enumerate(unc.block_kinds) if k == "real" for j in range(offs[i], offs[i + 1])]
-    q_all = unc.n_delta
-    ins = keep + [q_all, q_all + 1]
-    M = unc.M
-    Mr = control.ss(M.A, np.asarray(M.B)[:, ins], np.asarray(M.C)[ins, :], np.asarray(M.D)[np.ix_(ins, ins)])
-    blocks = [(k, s) for k, s in zip(unc.block_kinds, unc.block_sizes) if k == "real"]
-    names = [nm for k, nm in zip(unc.block_kinds, unc.block_names) if k == "real"]
-    return Mr, len(keep), blocks, names
 
 
 def main(snakemake):
@@ -53,7 +39,7 @@ def main(snakemake):
         modal = ModalResult.from_dataset(ds.load())
     with xr.open_dataset(snakemake.input.montecarlo) as ds:
         mcds = ds.load()
-    Mr, q, blocks, names = real_part_model(unc)
+    Mr, q, blocks, names = mg.real_blocks_model(unc)
     extra = modal_state_space(modal, list(range(modes, modal.n_modes))) if modal.n_modes > modes else None
     w = np.geomspace(float(p["w_min"]), float(p["w_max"]), int(mp["grid_points"]))
     k_max = 0.99 / max(r_omega, r_zeta)

@@ -12,7 +12,12 @@ from piezofgm.errorbound import (
     truncation_error,
     weight_magnitude,
 )
-from piezofgm.lft import append_truncation_weights, modal_lft_from_result, uncertain_model_to_dataset
+from piezofgm.lft import (
+    append_truncation_weights,
+    balance_blocks,
+    modal_lft_from_result,
+    uncertain_model_to_dataset,
+)
 from piezofgm.modal import ModalResult
 from piezofgm.statespace import modal_state_space, statespace_to_dataset
 
@@ -64,7 +69,9 @@ def main(snakemake):
     log.info("%s: paper e(s) min ratio %.4g on the grid; bounds the V->y error above %.4g rad/s",
              case, paper_ratio.min(), paper_from)
     unc = modal_lft_from_result(modal, modes, unc_p["frequency"], unc_p["damping"], form=unc_p["form"])
-    unc_full = append_truncation_weights(unc, weights)
+    # balanced block normalisation (same uncertainty set; needed by the scalar multiplier)
+    unc_full = balance_blocks(append_truncation_weights(unc, weights), w)
+    log.info("%s: block scalings %s", case, dict(zip(unc_full.block_names, unc_full.info["block_scaling"])))
     # static residual of the dropped modes (the high-pass weight vanishes at 0)
     static = {"y": float(np.sum(modal.c_output[modes:] * modal.b_actuator[modes:] / modal.omega[modes:] ** 2)),
               "v_s": float(np.sum(modal.c_sensor[modes:] * modal.b_actuator[modes:] / modal.omega[modes:] ** 2))}

@@ -77,7 +77,9 @@ def main(snakemake):
             K, CL, gamma, info = hinfsyn_lmi(P, 1, 1, **opts)
             beta = float("nan")
         else:
-            with xr.open_dataset(snakemake.input.reduction) as ds:
+            red = snakemake.input.reduction
+            red = red if isinstance(red, str) else red[0]
+            with xr.open_dataset(red) as ds:
                 unc = uncertain_model_from_dataset(ds.load(), "M")
             rp = params["robust"]
             P = robust_plant(unc.M, unc.n_delta, rho, nu)

@@ -450,7 +450,7 @@ properties:
             minimum: 3
             maximum: 1000
             description: Points of the 1-D beta search (log grid, then golden section).
-            default: 9
+            default: 5
           samples:
             type: integer
             minimum: 0
@@ -461,7 +461,7 @@ properties:
     type: object
     description: Monte Carlo robustness checks of the controllers.
     additionalProperties: false
-    required: [samples, seed, material, material_samples]
+    required: [samples, seed, material, material_samples, material_damping, confidence, margin]
     properties:
       samples:
         type: integer
@@ -513,6 +513,7 @@ properties:
         type: object
         description: Structured-singular-value stability margin of each closed loop.
         additionalProperties: false
+        required: [grid_points, epsilon, search_samples]
         properties:
           grid_points:
             type: integer
@@ -529,13 +530,13 @@ properties:
             type: integer
             minimum: 0
             description: Random directions of the destabilising-perturbation search (besides the box vertices).
-            default: 2000
+            default: 200
 
   lqr:
     type: object
     description: LQR (with observer) designs compared with the robust controller.
     additionalProperties: false
-    required: [R, Q, q_scale, observer]
+    required: [selection, R, Q, q_scale, observer]
     properties:
       selection:
         type: string

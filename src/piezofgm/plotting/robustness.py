@@ -1,0 +1,145 @@
+"""Figures of the robustness and comparison stages (Figs. 8, 10, 11, 12).
+
+Each function takes arrays and returns a :class:`matplotlib.figure.Figure`.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping, Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
+from numpy.typing import ArrayLike
+
+__all__ = ["plot_envelopes", "plot_voltages_by_n", "plot_comparison"]
+
+
+def plot_envelopes(
+    t: ArrayLike,
+    panels: Mapping[float, Mapping[str, Mapping[str, ArrayLike]]],
+    *,
+    title: str = "",
+    ylabel: str = "Tip deflection y (m)",
+) -> Figure:
+    """Fig. 8: impulse responses with Monte Carlo envelopes, one panel per n.
+
+    Parameters
+    ----------
+    t : array_like, shape (nt,)
+        Time (s).
+    panels : mapping
+        ``n -> {curve label -> {"nominal": y, "min": lo, "max": hi}}``; ``nominal``
+        is the response with the nominal parameters, ``min``/``max`` the
+        envelope over the stable Monte Carlo samples (either may be omitted).
+    title : str, optional
+        Figure title.
+    ylabel : str, optional
+        Label of the vertical axes.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    t = np.asarray(t, dtype=float)
+    keys = list(panels)
+    if not keys:
+        raise ValueError("panels must hold at least one n")
+    fig, axes = plt.subplots(len(keys), 1, figsize=(7.0, 1.9 * len(keys) + 0.8), sharex=True, squeeze=False)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for ax, n in zip(axes[:, 0], keys):
+        for k, (label, cur) in enumerate(panels[n].items()):
+            col = colors[k % len(colors)]
+            if "min" in cur and "max" in cur:
+                ax.fill_between(t, np.asarray(cur["min"]), np.asarray(cur["max"]), color=col, alpha=0.25, lw=0,
+                                label=f"{label}: Monte Carlo envelope")
+            if "nominal" in cur:
+                ax.plot(t, np.asarray(cur["nominal"]), color=col, lw=0.8, label=f"{label}: nominal parameters")
+        ax.set_ylabel(ylabel if ax is axes[len(keys) // 2, 0] else "")
+        ax.text(0.99, 0.9, f"n = {n:g}", transform=ax.transAxes, ha="right", va="top")
+    axes[0, 0].legend(fontsize=7, loc="upper right", bbox_to_anchor=(0.9, 1.0), ncol=2)
+    axes[-1, 0].set_xlabel("Time (s)")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def plot_voltages_by_n(
+    t: ArrayLike, voltages: Mapping[float, ArrayLike], *, t_max: float | None = None, title: str = ""
+) -> Figure:
+    """Fig. 10: actuator voltage of the robust controller for several n.
+
+    Parameters
+    ----------
+    t : array_like, shape (nt,)
+        Time (s).
+    voltages : mapping
+        ``n -> V(t)`` (V).
+    t_max : float, optional
+        Right end of the time axis.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    t = np.asarray(t, dtype=float)
+    fig, ax = plt.subplots()
+    for n, V in voltages.items():
+        ax.plot(t, np.asarray(V), lw=0.9, label=f"n = {n:g}")
+    ax.set_xlabel("Time (s)")
+    ax.set_ylabel("Control voltage V (V)")
+    if t_max is not None:
+        ax.set_xlim(0.0, t_max)
+    ax.legend()
+    if title:
+        ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def plot_comparison(
+    t: ArrayLike,
+    curves: Mapping[str, ArrayLike],
+    *,
+    ylabel: str,
+    dashed: Sequence[str] = (),
+    t_max: float | None = None,
+    title: str = "",
+) -> Figure:
+    """Figs. 11-12: robust controller against LQR designs (responses or voltages).
+
+    Parameters
+    ----------
+    t : array_like, shape (nt,)
+        Time (s).
+    curves : mapping
+        ``label -> signal``.
+    ylabel : str
+        Label of the vertical axis.
+    dashed : sequence of str, optional
+        Labels drawn dashed (e.g. the LQG variants).
+    t_max : float, optional
+        Right end of the time axis.
+    title : str, optional
+        Axes title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    t = np.asarray(t, dtype=float)
+    fig, ax = plt.subplots()
+    for label, y in curves.items():
+        ax.plot(t, np.asarray(y), lw=0.9, ls="--" if label in dashed else "-", label=label)
+    ax.set_xlabel("Time (s)")
+    ax.set_ylabel(ylabel)
+    if t_max is not None:
+        ax.set_xlim(0.0, t_max)
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return fig

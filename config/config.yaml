@@ -36,7 +36,7 @@ damping:
 loads:
   disturbance_position: 1.0   # x/L of the transverse point force f(t)
   output_position: 1.0        # x/L of the performance output y (deflection)
-  impulse: 1000.0             # N s, impulse of f(t) in time-domain simulations
+  impulse: 1.0                # N s, unit impulse of the tip force f(t) (the paper gives none)
 
 modal:
   n_values: [0.0, 0.5, 2.0, 3.0, 5.0, 50.0, 300.0, 10000.0]  # n with a modal artifact
@@ -103,7 +103,7 @@ montecarlo:
   confidence: 0.95            # Clopper-Pearson interval of the stable fractions
   margin:                     # mu upper bound (D-G scalings) per closed loop
     grid_points: 60           # log grid over simulation.w_min..w_max (+ 0, pole frequencies, refinement)
-    epsilon: 0.01             # complex regularisation of the real blocks
+    epsilon: 0.0              # complex regularisation of the real blocks (0: plain real bound)
     search_samples: 200       # directions of the destabilising-perturbation search
 
 lqr:

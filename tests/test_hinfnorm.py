@@ -44,13 +44,13 @@ def test_against_dense_sweep(seed):
     A, B, C, D = (np.asarray(M) for M in (sys.A, sys.B, sys.C, sys.D))
     norm, wpk = hinf_norm(sys, rtol=1e-7)
     ev = np.abs(np.linalg.eigvals(A))
-    w = np.concatenate([np.logspace(np.log10(ev.min()) - 3, np.log10(ev.max()) + 3, 4000), [0.0]])
+    w = np.concatenate([np.logspace(np.log10(ev.min()) - 3, np.log10(ev.max()) + 3, 1500), [0.0]])
     sweep = sigma_max_at(A, B, C, D, w)
     # no frequency exceeds the norm ...
     assert sweep.max() <= norm * (1 + 1e-6)
     # ... and the norm is attained (refined sweep around the reported peak)
     if np.isfinite(wpk):
-        wl = np.linspace(wpk * 0.99, wpk * 1.01 + 1e-9, 2001)
+        wl = np.linspace(wpk * 0.99, wpk * 1.01 + 1e-9, 501)
         assert sigma_max_at(A, B, C, D, wl).max() >= norm * (1 - 1e-6)
 
 

@@ -21,13 +21,14 @@ def blocks_of(unc):
 def test_damping_uncertainty_margin():
     """Free mode, zeta = zeta0 (1 + r d): stable iff 1 + r d > 0, so k_m = 1 / r.
 
-    mu peaks at w0, where M(j w0) = -r is real: a case where unregularised
-    gridding misses the peak (real mu is discontinuous there).
+    mu peaks at w0, where M(j w0) = -r is real and real mu is discontinuous:
+    a plain grid misses the peak; the crossing frequency of the destabilising
+    search (here w0) puts it on the grid.
     """
     w0, z0, r = 3.0, 0.05, 0.5
     unc = lft.modal_lft([w0], [z0], [0.0], [1.0], [1.0], [0.0], 0.0, r)
     cl = margins.uncertain_closed_loop(unc.M, unc.n_delta, state_feedback=np.zeros(2))
-    res = margins.robust_stability_margin(cl, blocks_of(unc), GRID, epsilon=0.01, search_k_max=1.5 / r)
+    res = margins.robust_stability_margin(cl, blocks_of(unc), GRID, epsilon=0.0, search_k_max=1.5 / r)
     exact = 1.0 / r
     assert res.guaranteed_margin <= exact
     assert res.guaranteed_margin >= 0.95 * exact
@@ -44,7 +45,7 @@ def test_frequency_uncertainty_margin_with_feedback():
     unc = lft.modal_lft([w0], [z0], [1.0], [1.0], [1.0], [1.0], r, 0.0)
     K = control.ss([], [], [], [[k]])
     cl = margins.uncertain_closed_loop(unc.M, unc.n_delta, K)
-    res = margins.robust_stability_margin(cl, blocks_of(unc), GRID, epsilon=0.01, search_k_max=4.9)
+    res = margins.robust_stability_margin(cl, blocks_of(unc), GRID, epsilon=0.0, search_k_max=4.9)
     exact = (1.0 - np.sqrt(k) / w0) / r
     assert res.guaranteed_margin <= exact
     assert res.guaranteed_margin >= 0.95 * exact

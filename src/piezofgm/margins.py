@@ -32,8 +32,10 @@ Lower bound of the margin's upper end
 by bisection the smallest ``k`` that makes the loop unstable: a perturbation
 of size ``k`` exists that destabilises, so ``k_m <= k``.
 
-Both bounds are evaluated on a frequency grid (refined around the peak), as
-MATLAB's ``robstab`` does by default; the guarantee holds on the grid.
+Both bounds are evaluated on a frequency grid (refined around the peak, with
+the nominal pole frequencies and the frequency where the destabilising
+perturbation found crosses the imaginary axis); the guarantee holds on the
+grid, as with MATLAB's ``robstab`` on a frequency grid.
 """
 
 from __future__ import annotations
@@ -687,7 +689,7 @@ def robust_stability_margin(
     blocks: Sequence,
     w: ArrayLike,
     *,
-    epsilon: float = 0.05,
+    epsilon: float = 0.0,
     refine_points: int = 21,
     refine_passes: int = 2,
     rtol: float = 2e-3,
@@ -711,7 +713,12 @@ def robust_stability_margin(
     epsilon : float, optional
         Complex regularisation of the real blocks (:func:`regularize`): the
         bound then covers ``(delta + epsilon delta_c)``, a superset of the real
-        box, and is continuous in frequency.
+        box, and is continuous in frequency. Default 0: the plain real bound;
+        real mu is discontinuous where ``M`` is nearly real, and the frequency
+        at which the destabilising search puts a pole on the imaginary axis
+        (where mu peaks) is added to the grid instead. A positive epsilon
+        needs complex-block scalings of order ``1/epsilon^2`` and can make the
+        bound very conservative for lightly damped loops.
     refine_points, refine_passes : int, optional
         Local grids around the current peak.
     rtol : float, optional

@@ -20,6 +20,9 @@ control:
 montecarlo:
   samples: 20
   material_samples: 4
+  margin:
+    grid_points: 15
+    search_samples: 20
 figures:
   dpi: 60
   fig3_n: 2.0

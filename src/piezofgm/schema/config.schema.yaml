@@ -229,8 +229,8 @@ properties:
         default: 1.0
       impulse:
         $ref: "#/$defs/positive"
-        description: Impulse of f(t) in time-domain simulations (N s).
-        default: 1000.0
+        description: Impulse of f(t) in time-domain simulations (N s); the paper gives none, a unit impulse is the default.
+        default: 1.0
 
   modal:
     type: object
@@ -524,8 +524,8 @@ properties:
             type: number
             minimum: 0
             maximum: 0.5
-            description: Complex regularisation of the real blocks (mu of delta + epsilon delta_c), keeps the gridded bound continuous; 0 gives the plain real bound.
-            default: 0.01
+            description: "Complex regularisation of the real blocks (bound of mu for delta + epsilon delta_c, continuous in frequency). 0: the plain real D-G bound, with the crossing frequency of the destabilising search added to the grid; epsilon > 0 needs D scalings of order 1/epsilon^2 and can be very conservative for lightly damped loops."
+            default: 0.0
           search_samples:
             type: integer
             minimum: 0

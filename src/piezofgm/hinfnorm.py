@@ -24,6 +24,10 @@ import scipy.linalg as sla
 
 __all__ = ["hinf_norm", "sigma_max_at", "state_space_data"]
 
+#: Relative distance from the imaginary axis below which a Hamiltonian
+#: eigenvalue is a candidate crossing (see :func:`hinf_norm`, Notes).
+AXIS_TOL = 1e-3
+
 
 def state_space_data(sys, name: str = "sys") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Return ``(A, B, C, D)`` of a continuous-time ``control.StateSpace`` as float arrays.
@@ -147,10 +151,14 @@ def hinf_norm(sys, rtol: float = 1e-6, *, max_iter: int = 100) -> tuple[float, f
     The system is first balanced by a diagonal state similarity and
     normalised by a lower bound of the norm, so that systems with badly scaled
     inputs and outputs (e.g. metres per volt of order 1e-8) are handled.
-    Eigenvalues of the Hamiltonian within a relative distance ``1e-7`` of the
-    imaginary axis are treated as imaginary; spurious candidates only cost an
-    extra iteration because every candidate interval is checked by evaluating
-    the frequency response at its midpoint.
+    Eigenvalues of the Hamiltonian within a relative distance ``1e-3`` of the
+    imaginary axis are treated as imaginary. The tolerance is deliberately
+    loose: near a sharp resonance the two crossing eigenvalues nearly collide
+    and round-off pushes them off the axis by far more than machine precision
+    (relative real parts of 1e-5 to 1e-4 are seen on lightly damped plants),
+    and a missed crossing would return a lower bound below the norm. Spurious
+    candidates only cost an extra evaluation, because every candidate
+    frequency and interval midpoint is checked on the frequency response.
     """
     if not (isinstance(rtol, (int, float)) and 0 < rtol <= 0.1):
         raise ValueError(f"rtol must be a number in (0, 0.1], got {rtol!r}")
@@ -184,7 +192,7 @@ def hinf_norm(sys, rtol: float = 1e-6, *, max_iter: int = 100) -> tuple[float, f
     lbs = 1.0
     for _ in range(max_iter):
         g = (1.0 + 2.0 * rtol) * lbs
-        w = _imag_axis_frequencies(A, B, Cs, Ds, g, 1e-7)
+        w = _imag_axis_frequencies(A, B, Cs, Ds, g, AXIS_TOL)
         if w.size == 0:
             break
         if w.size == 1:

@@ -465,16 +465,18 @@ def hinf_norm_grid_batch(
     D: ArrayLike,
     w: ArrayLike,
     *,
-    refine: int = 2,
-    refine_points: int = 41,
+    refine: int = 3,
+    refine_points: int = 15,
+    candidates: int = 3,
     eig: tuple | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Frequency-grid estimate (a lower bound) of the H-infinity norm, batched.
 
     The largest singular value is evaluated on the grid ``w`` augmented, per
     sample, with the imaginary parts of its poles (where lightly damped peaks
-    sit), then refined ``refine`` times on a local grid around each sample's
-    peak. The result is a lower bound of the exact norm and converges to it
+    sit), then refined ``refine`` times on local grids around the
+    ``candidates`` largest local maxima of each sample (close resonances of a
+    closed loop give several peaks of similar height). The result is a lower bound of the exact norm and converges to it
     as the grid is refined; it is meant for Monte Carlo statistics, and the
     exact (Hamiltonian) norm is the reference for individual models.
 
@@ -488,6 +490,8 @@ def hinf_norm_grid_batch(
         Number of local refinement passes.
     refine_points : int, optional
         Points of each local grid.
+    candidates : int, optional
+        Local maxima refined per sample.
     eig : tuple, optional
         ``(lam, V, Vinv, cond)`` from :func:`eig_batch` if already computed.
 
@@ -528,27 +532,32 @@ def hinf_norm_grid_batch(
         return sigma_max(G)
 
     base = np.broadcast_to(w, (S, w.size))
-    Wg = np.concatenate([base, wp], axis=1)
+    Wg = np.sort(np.concatenate([base, wp], axis=1), axis=1)
     vals = eval_grid(Wg)
-    k = np.argmax(vals, axis=1)
-    best = vals[np.arange(S), k]
-    wbest = Wg[np.arange(S), k]
-    # local refinement around the peak
-    allw = np.sort(Wg, axis=1)
-    for _ in range(int(refine)):
-        pos = np.sum(allw < wbest[:, None], axis=1)
-        lo = allw[np.arange(S), np.clip(pos - 1, 0, allw.shape[1] - 1)]
-        hi = allw[np.arange(S), np.clip(pos + 1, 0, allw.shape[1] - 1)]
-        lo = np.minimum(lo, wbest)
-        hi = np.maximum(hi, wbest)
-        frac = np.linspace(0.0, 1.0, int(refine_points))
-        Wl = lo[:, None] + (hi - lo)[:, None] * frac[None, :]
-        vl = eval_grid(Wl)
-        kl = np.argmax(vl, axis=1)
-        better = vl[np.arange(S), kl] > best
-        best = np.where(better, vl[np.arange(S), kl], best)
-        wbest = np.where(better, Wl[np.arange(S), kl], wbest)
-        allw = np.sort(Wl, axis=1)
+    rows = np.arange(S)
+    nk = Wg.shape[1]
+    # candidate peaks: the largest local maxima of each sample's grid values
+    padded = np.concatenate([np.full((S, 1), -np.inf), vals, np.full((S, 1), -np.inf)], axis=1)
+    is_max = (padded[:, 1:-1] >= padded[:, :-2]) & (padded[:, 1:-1] >= padded[:, 2:])
+    score = np.where(is_max, vals, -np.inf)
+    cand = np.argsort(-score, axis=1)[:, : int(candidates)]
+    best = vals.max(axis=1)
+    wbest = Wg[rows, np.argmax(vals, axis=1)]
+    frac = np.linspace(0.0, 1.0, int(refine_points))
+    for c in range(cand.shape[1]):
+        kc = cand[:, c]
+        lo = Wg[rows, np.clip(kc - 1, 0, nk - 1)]
+        hi = Wg[rows, np.clip(kc + 1, 0, nk - 1)]
+        for _ in range(int(refine)):
+            Wl = lo[:, None] + (hi - lo)[:, None] * frac[None, :]
+            vl = eval_grid(Wl)
+            kl = np.argmax(vl, axis=1)
+            better = vl[rows, kl] > best
+            best = np.where(better, vl[rows, kl], best)
+            wbest = np.where(better, Wl[rows, kl], wbest)
+            step = (hi - lo) / (int(refine_points) - 1)
+            centre = Wl[rows, kl]
+            lo, hi = np.maximum(centre - step, 0.0), centre + step
     # also the limit w -> infinity (feedthrough)
     dinf = sigma_max(D[..., None])[:, 0]
     best = np.maximum(best, dinf)

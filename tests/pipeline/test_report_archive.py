@@ -61,15 +61,21 @@ def test_no_wall_clock_time_or_host_name_in_artifacts(tiny_run):
             assert host.encode() not in data or len(host) < 4, f"{p.name} holds the host name"
 
 
+def _caption_title(name):
+    """The bold opening words of workflow/report/<name>.rst, up to the first period."""
+    text = (ROOT / "workflow" / "report" / f"{name}.rst").read_text()
+    m = re.search(r"\*\*(.+?\.)", text, re.S)
+    return " ".join(m[1].split())
+
+
 def test_report_has_every_figure_and_table_with_its_caption(built):
     run_snakemake(built, "--report", "results/report.html")
     html = (built / "results" / "report.html").read_text(errors="replace")
-    figures = sorted({p.stem for p in (built / "results" / "figures").glob("fig*.png")})
-    assert figures, "no figures built"
-    for fig in figures:
-        assert f"{fig}.png" in html, f"{fig} is not in the report"
-    for table in sorted(p.name for p in (built / "results" / "tables").glob("*.csv")):
-        assert table in html, f"{table} is not in the report"
+    items = sorted({p.stem for p in (built / "results" / "figures").glob("fig*.png")})
+    items += sorted(p.stem for p in (built / "results" / "tables").glob("*.csv"))
+    assert items, "no figures or tables built"
+    missing = [name for name in items if _caption_title(name) not in html]
+    assert not missing, f"not in the report with their caption: {missing}"
     assert "Driven by" in html
 
 

@@ -29,9 +29,13 @@ def main(snakemake):
                 env = mc["modal_envelope_y"].sel(controller=c)
                 cur[label] = {"nominal": cl["y_impulse"].sel(model="full", controller=c).values,
                               "min": env.sel(statistic="min").values, "max": env.sel(statistic="max").values}
+            if "material_envelope_y" in mc:
+                env = mc["material_envelope_y"].sel(controller="robust")
+                cur["robust H-inf, material scatter"] = {"min": env.sel(statistic="min").values,
+                                                         "max": env.sel(statistic="max").values}
             panels[float(n)] = cur
         fig = plot_envelopes(t, panels, title="Full-order model, impulse of the tip force: nominal parameters and "
-                                              "envelope of the modal-level Monte Carlo samples")
+                                              "Monte Carlo envelopes (modal box; material scatter)")
     elif fig_id == "fig10":
         volts, t, ts = {}, None, [1.0]
         for n, f_cl in zip(p["n"], snakemake.input.closedloop):

@@ -5,20 +5,36 @@ from __future__ import annotations
 import control
 import numpy as np
 import pytest
+import scipy.linalg
 
 from piezofgm.hinfnorm import hinf_norm, sigma_max_at
 
 
 def _random_stable(seed, n=6, m=2, p=3):
+    """A seeded random stable system with sharp resonances and wild scaling.
+
+    Poles: n // 2 complex pairs with damping ratios 1e-3..0.3 (plus a real pole
+    when n is odd), mixed by a random similarity so that A is not block
+    diagonal; input and output scales span 1e-8..1e2. Odd seeds are strictly
+    proper, even seeds have a feedthrough.
+    """
     rng = np.random.default_rng(seed)
-    sys = control.rss(n, p, m, strictly_proper=bool(seed % 2))
+    blocks = []
+    for _ in range(n // 2):
+        wn = 10 ** rng.uniform(-1, 3)
+        zeta = 10 ** rng.uniform(-3, np.log10(0.3))
+        blocks.append(np.array([[0.0, 1.0], [-wn**2, -2 * zeta * wn]]))
+    if n % 2:
+        blocks.append(np.array([[-(10 ** rng.uniform(-1, 2))]]))
+    A0 = scipy.linalg.block_diag(*blocks)
+    T = rng.standard_normal((n, n)) + 3 * np.eye(n)
+    A = T @ A0 @ np.linalg.inv(T)
     scale_in = 10 ** rng.uniform(-8, 2, m)
     scale_out = 10 ** rng.uniform(-8, 2, p)
-    A = np.asarray(sys.A)
-    # make sure the system is strictly stable
-    shift = max(0.0, np.max(np.linalg.eigvals(A).real)) + 0.05
-    return control.ss(A - shift * np.eye(n), np.asarray(sys.B) * scale_in, scale_out[:, None] * np.asarray(sys.C),
-                      scale_out[:, None] * np.asarray(sys.D) * scale_in)
+    B = rng.standard_normal((n, m)) * scale_in
+    C = scale_out[:, None] * rng.standard_normal((p, n))
+    D = np.zeros((p, m)) if seed % 2 else scale_out[:, None] * rng.standard_normal((p, m)) * scale_in
+    return control.ss(A, B, C, D)
 
 
 def test_first_order_closed_form():
@@ -38,7 +54,7 @@ def test_second_order_resonance_closed_form(zeta, wn, k):
     assert w == pytest.approx(wn * np.sqrt(1 - 2 * zeta**2), rel=1e-3)
 
 
-@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("seed", range(12))
 def test_against_dense_sweep(seed):
     sys = _random_stable(seed)
     A, B, C, D = (np.asarray(M) for M in (sys.A, sys.B, sys.C, sys.D))
@@ -52,6 +68,27 @@ def test_against_dense_sweep(seed):
     if np.isfinite(wpk):
         wl = np.linspace(wpk * 0.99, wpk * 1.01 + 1e-9, 501)
         assert sigma_max_at(A, B, C, D, wl).max() >= norm * (1 - 1e-6)
+
+
+def test_sharp_resonances_are_not_missed():
+    # Regression: on lightly damped, badly scaled plants the Hamiltonian
+    # crossings near a sharp peak are displaced by round-off, and a strict
+    # imaginary-axis test returned a lower bound up to 0.3 % below the norm
+    # (seeds 66, 183 of this generator). Reference: a fine sweep across five
+    # half-power bandwidths around every resonance. The tolerance 1e-5 is the
+    # accuracy of evaluating G(jw) itself this close to a pole with a
+    # realization of this conditioning (two realizations differ by ~4e-6).
+    worst = 0.0
+    for seed in range(200):
+        sys = _random_stable(seed)
+        A, B, C, D = (np.asarray(M) for M in (sys.A, sys.B, sys.C, sys.D))
+        norm, _ = hinf_norm(sys, rtol=1e-7)
+        ev = np.linalg.eigvals(A)
+        w = np.concatenate(
+            [np.linspace(abs(p) - 5 * abs(p.real), abs(p) + 5 * abs(p.real), 201) for p in ev if p.imag > 0]
+        )
+        worst = max(worst, sigma_max_at(A, B, C, D, w).max() / norm - 1.0)
+    assert worst <= 1e-5
 
 
 @pytest.mark.parametrize("seed", range(4))

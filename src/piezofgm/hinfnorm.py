@@ -96,6 +96,70 @@ def _balance(A, B, C):
     return (A * t[None, :]) / t[:, None], B / t[:, None], C * t[None, :]
 
 
+def _gramian_balance(A, B, C):
+    """Internally balanced realization (equal, diagonal Gramians), if it exists.
+
+    The Hamiltonian of a plant whose inputs and outputs differ by many orders
+    of magnitude (metres per volt next to volts per volt) has a norm of 1e7 or
+    more in an arbitrary realization, and its eigenvalues lose the accuracy the
+    level-set test needs. In balanced coordinates ``B`` and ``C`` carry the same
+    weight. Falls back to the diagonal balancing of ``A`` when the Gramians are
+    numerically singular (uncontrollable or unobservable states).
+    """
+    A, B, C = _balance(A, B, C)
+    try:
+        Wc = sla.solve_continuous_lyapunov(A, -B @ B.T)
+        Wo = sla.solve_continuous_lyapunov(A.T, -C.T @ C)
+        factors = []
+        for W in (Wc, Wo):
+            e, V = np.linalg.eigh(0.5 * (W + W.T))
+            if not np.all(np.isfinite(e)) or e.max() <= 0 or e.min() < 1e-12 * e.max():
+                return A, B, C
+            factors.append(V * np.sqrt(e))
+        Lc, Lo = factors
+        U, hsv, Vt = np.linalg.svd(Lo.T @ Lc)
+        if hsv.min() <= 1e-12 * hsv.max():
+            return A, B, C
+        T = (Lc @ Vt.T) / np.sqrt(hsv)
+        Ti = (U / np.sqrt(hsv)).T @ Lo.T
+    except (np.linalg.LinAlgError, ValueError):
+        return A, B, C
+    return Ti @ A @ T, Ti @ B, C @ T
+
+
+def _refine(A, B, C, D, poles, freqs):
+    """Best local maximum of sigma_max near each frequency in ``freqs``.
+
+    Each search spans five half-power bandwidths (``|Re p|`` of the pole whose
+    damped frequency is nearest) on either side, the width of a resonance peak.
+    """
+    best, wbest = -np.inf, float(freqs[0])
+    for wc in np.unique(np.asarray(freqs, dtype=float)):
+        if not np.isfinite(wc):
+            continue
+        bw = 5.0 * np.abs(poles.real[np.argmin(np.abs(np.abs(poles.imag) - wc))])
+        val, wv = _local_max(A, B, C, D, wc, max(wc - bw, 0.0), wc + bw)
+        if val > best:
+            best, wbest = val, wv
+    return best, wbest
+
+
+def _local_max(A, B, C, D, w0, lo, hi):
+    """Maximise sigma_max(G(jw)) on [lo, hi] (bounded scalar search from w0)."""
+    from scipy.optimize import minimize_scalar
+
+    if not (np.isfinite(lo) and np.isfinite(hi)) or hi <= lo:
+        return float(sigma_max_at(A, B, C, D, [w0])[0]), w0
+    res = minimize_scalar(
+        lambda w: -sigma_max_at(A, B, C, D, [w])[0],
+        bounds=(lo, hi),
+        method="bounded",
+        options={"xatol": 1e-10 * max(hi, 1.0)},
+    )
+    v0 = float(sigma_max_at(A, B, C, D, [w0])[0])
+    return (float(-res.fun), float(res.x)) if -res.fun > v0 else (v0, w0)
+
+
 def _imag_axis_frequencies(A, B, C, D, g, rel_tol):
     """Nonnegative frequencies at which ``g`` is a singular value of G(j w)."""
     n = A.shape[0]
@@ -175,7 +239,7 @@ def hinf_norm(sys, rtol: float = 1e-6, *, max_iter: int = 100) -> tuple[float, f
             )
     else:
         return float(np.linalg.norm(D, 2)), 0.0
-    A, B, C = _balance(A, B, C)
+    A, B, C = _gramian_balance(A, B, C)
     # Initial lower bound: D, zero frequency and the natural frequencies of the poles.
     cand = [0.0, np.inf]
     cand += list(np.abs(ev))
@@ -194,7 +258,14 @@ def hinf_norm(sys, rtol: float = 1e-6, *, max_iter: int = 100) -> tuple[float, f
         g = (1.0 + 2.0 * rtol) * lbs
         w = _imag_axis_frequencies(A, B, Cs, Ds, g, AXIS_TOL)
         if w.size == 0:
-            break
+            # No crossing above the bound: accept it only if the resonance
+            # nearest the best frequency has no higher point either (a sharp
+            # peak can be missed when round-off lifts its crossings off the axis).
+            val, wv = _refine(A, B, Cs, Ds, ev, [w_peak])
+            if val <= lbs * (1.0 + 0.5 * rtol):
+                break
+            lbs, w_peak = val, wv
+            continue
         if w.size == 1:
             mids = np.array([w[0]])
         else:
@@ -203,7 +274,14 @@ def hinf_norm(sys, rtol: float = 1e-6, *, max_iter: int = 100) -> tuple[float, f
         v = sigma_max_at(A, B, Cs, Ds, mids)
         j = int(np.argmax(v))
         if v[j] <= lbs * (1.0 + 0.5 * rtol):
-            # Candidate crossings are numerical artefacts of a tangency.
-            break
+            # No candidate improves the bound: either the crossings are
+            # artefacts of a tangency, or round-off has displaced them. Search
+            # the neighbourhood of the best frequency and of each crossing
+            # before accepting the bound.
+            best, wbest = _refine(A, B, Cs, Ds, ev, np.concatenate([w, [w_peak]]))
+            if best <= lbs * (1.0 + 0.5 * rtol):
+                break
+            lbs, w_peak = best, wbest
+            continue
         lbs, w_peak = float(v[j]), float(mids[j])
     return lbs * lb, w_peak

@@ -328,3 +328,36 @@ def test_robust_modal_plant():
         CLd = Pd.lft(K)
         assert np.max(np.linalg.eigvals(np.asarray(CLd.A)).real) < 0
         assert hinf_norm(CLd)[0] <= a_s * (1 + 1e-6)
+
+
+def test_dk_multiplier_step_certifies_the_fixed_loop():
+    # the multiplier step of the D-K iteration: for a fixed closed loop, the per-block
+    # multipliers and alpha of the analysis LMI must satisfy the scaled small-gain
+    # condition, checked in the frequency domain (Hamiltonian bisection)
+    from piezofgm.synthesis import _best_multipliers, _scaled_norm
+
+    P = modal_uncertain_plant()
+    blocks = [UncertaintyBlock("real", 1), UncertaintyBlock("real", 1)]
+    _, CL, _, _ = robust_hinfsyn_lmi(P, 1, 1, blocks)
+    cl = tuple(np.asarray(M, float) for M in (CL.A, CL.B, CL.C, CL.D))
+    beta, alpha = _best_multipliers(cl, [1, 1], 1e-9, "CLARABEL", {})
+    assert np.all(beta > 0)
+    nominal = hinf_norm(control.ss(cl[0], cl[1][:, 2:], cl[2][2:], cl[3][2:, 2:]))[0]
+    assert alpha >= nominal * (1 - 1e-6)
+    assert _scaled_norm(CL, 2, beta, alpha * (1 + 1e-4)) <= 1.0 + 1e-6
+
+
+def test_robust_per_block_certificate_on_perturbed_plants():
+    # the per-block (D-K) controller's bound holds on plants with delta closed on the
+    # plant itself, at the vertices and at random interior points
+    P = modal_uncertain_plant()
+    blocks = [UncertaintyBlock("real", 1), UncertaintyBlock("real", 1)]
+    K, _, a_b, info = robust_hinfsyn_lmi(P, 1, 1, blocks, multiplier="per_block")
+    assert info["verification"]["robustly_stable"]
+    rng = np.random.default_rng(2)
+    A, B, C, D = (np.asarray(M) for M in (P.A, P.B, P.C, P.D))
+    for d in [np.array([1.0, 1.0]), np.array([-1.0, -1.0]), rng.uniform(-1, 1, 2)]:
+        Ad = A + B[:, :2] @ np.diag(d) @ C[:2]
+        CLd = control.ss(Ad, B[:, 2:], C[2:], D[2:, 2:]).lft(K)
+        assert np.max(np.linalg.eigvals(np.asarray(CLd.A)).real) < 0
+        assert hinf_norm(CLd)[0] <= a_b * (1 + 1e-6)

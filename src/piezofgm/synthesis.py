@@ -926,6 +926,101 @@ def _golden(f, a, b, tol, max_iter=40):
     return (c, fc) if fc <= fd else (d, fd)
 
 
+def _scaled_closed_loop(data, v):
+    """Closed loop of the scaled design plant with the (scaled) controller rebuilt
+    from the LMI values ``v`` (``D22 = 0`` in the scaled data)."""
+    A, B1, B2, C1, C2, D11, D12, D21 = data
+    (Ak, Bk, Ck, Dk), _ = _reconstruct(data, v)
+    Acl = np.block([[A + B2 @ Dk @ C2, B2 @ Ck], [Bk @ C2, Ak]])
+    Bcl = np.vstack([B1 + B2 @ Dk @ D21, Bk @ D21])
+    Ccl = np.hstack([C1 + D12 @ Dk @ C2, D12 @ Ck])
+    Dcl = D11 + D12 @ Dk @ D21
+    return Acl, Bcl, Ccl, Dcl
+
+
+def _best_multipliers(cl, sizes, eps, solver, solver_options):
+    """Multiplier step of a D-K iteration: for a fixed closed loop, the per-block
+    multipliers that minimise the certified level (an LMI in ``(P, beta, alpha)``).
+
+    ``V' + sum_b beta_b (|z_b|^2 - |w_b|^2) + |y|^2 / alpha - alpha |f|^2 < 0`` is,
+    with ``V = x^T P x`` and a Schur complement on the performance outputs, linear
+    in ``P``, ``beta`` and ``alpha``. Returns ``(beta_per_block, alpha)`` in the
+    units of ``cl`` (``None`` if the LMI could not be solved).
+    """
+    import cvxpy as cp
+
+    A, B, C, D = cl
+    n = A.shape[0]
+    nu_ = int(sum(sizes))
+    nw, nz = B.shape[1], C.shape[0]
+    Pm = cp.Variable((n, n), symmetric=True)
+    bvar = cp.Variable(len(sizes), nonneg=True)
+    a = cp.Variable(nonneg=True)
+    sel = np.zeros((nu_, len(sizes)))
+    start = 0
+    for k, sz in enumerate(sizes):
+        sel[start:start + sz, k] = 1.0
+        start += sz
+    bch = sel @ bvar
+    Bt = cp.diag(bch)
+    Cu, Du = C[:nu_], D[:nu_]
+    Cp, Dp = C[nu_:], D[nu_:]
+    Rd = cp.hstack([bch, a * np.ones(nw - nu_)])
+    M11 = Pm @ A + A.T @ Pm + Cu.T @ Bt @ Cu
+    M12 = Pm @ B + Cu.T @ Bt @ Du
+    M22 = -cp.diag(Rd) + Du.T @ Bt @ Du
+    M = cp.bmat([[M11, M12, Cp.T], [M12.T, M22, Dp.T], [Cp, Dp, -a * np.eye(nz - nu_)]])
+    M = 0.5 * (M + M.T)
+    prob = cp.Problem(cp.Minimize(a), [M << -eps * np.eye(n + nw + nz - nu_), Pm >> eps * np.eye(n),
+                                       bvar >= eps])
+    try:
+        prob.solve(solver=solver, **solver_options)
+    except Exception:  # pragma: no cover - solver crash: the D-K iteration stops
+        return None
+    if prob.status not in _OK + _INACCURATE or bvar.value is None:
+        return None
+    return np.asarray(bvar.value, float), float(a.value)
+
+
+def _dk_iteration(core, sizes, log_b, a_opt, evaluate, solution, max_iter, rtol, solver, solver_options, records):
+    """Per-block multipliers by D-K iteration from ``log_b`` (scaled units, level ``a_opt``).
+
+    K step: the synthesis LMI at fixed multipliers (``evaluate``); D step:
+    :func:`_best_multipliers` for the closed loop with the controller of the
+    K step. Returns the best ``(log_b, a_opt)`` (never worse than the start).
+    """
+    lmi = core.lmi
+    v = solution(log_b)
+    for it in range(max_iter):
+        rec: dict[str, Any] = {"iteration": it + 1}
+        records.append(rec)
+        try:
+            cl = _scaled_closed_loop(lmi.data, v)
+        except (SynthesisError, np.linalg.LinAlgError) as exc:
+            rec["stop"] = f"controller reconstruction failed: {exc}"
+            break
+        res = _best_multipliers(cl, sizes, core.eps, solver, solver_options)
+        if res is None:
+            rec["stop"] = "multiplier LMI not solved"
+            break
+        b_new, a_an = res
+        if not np.all(b_new > 0):
+            rec["stop"] = "multiplier LMI returned a zero multiplier"
+            break
+        lb_new = np.log10(b_new)
+        a_new = evaluate(lb_new)
+        rec.update(alpha_analysis=a_an / core.perf_factor, alpha=a_new / core.perf_factor)
+        if not a_new < a_opt:
+            rec["stop"] = "no improvement"
+            break
+        gain = 1.0 - a_new / a_opt
+        log_b, a_opt, v = lb_new, a_new, solution(lb_new)
+        if gain < rtol:
+            rec["stop"] = f"improvement {gain:.2e} below dk_rtol"
+            break
+    return log_b, a_opt
+
+
 def _scaled_norm(CL, n_unc, beta_ch, alpha):
     """|| diag(sqrt(beta) I, alpha^-1/2 I) T diag(beta^-1/2 I, alpha^-1/2 I) ||_inf."""
     import control
@@ -1023,25 +1118,25 @@ def _delta_samples(blocks, n_vertices_max, n_samples, rng):
 
 
 def _robust_stability(CL, n_unc, deltas):
-    """Worst spectral abscissa of the closed loop with Delta closed on the first channels."""
+    """Worst spectral abscissa of the closed loop with Delta closed on the first channels.
+
+    All samples are evaluated at once (stacked linear solves and eigenvalues).
+    """
     A = np.asarray(CL.A, float)
     BD = np.asarray(CL.B, float)[:, :n_unc]
     CD = np.asarray(CL.C, float)[:n_unc]
     DD = np.asarray(CL.D, float)[:n_unc, :n_unc]
-    worst = -math.inf
-    worst_delta = None
-    n_ill = 0
-    for Dm in deltas:
-        E = np.eye(n_unc) - DD @ Dm
-        if np.linalg.cond(E) > 1e12:
-            n_ill += 1
-            worst, worst_delta = math.inf, Dm
-            continue
-        Ad = A + BD @ Dm @ np.linalg.solve(E, CD)
-        sa = float(np.max(np.linalg.eigvals(Ad).real))
-        if sa > worst:
-            worst, worst_delta = sa, Dm
-    return worst, worst_delta, n_ill
+    if len(deltas) == 0:
+        return -math.inf, None, 0
+    Dm = np.stack([np.asarray(d, dtype=complex) for d in deltas])
+    E = np.eye(n_unc)[None] - DD[None] @ Dm
+    ill = np.linalg.cond(E) > 1e12
+    E[ill] = np.eye(n_unc)  # placeholder, reported as unstable below
+    Ad = A[None] + BD[None] @ Dm @ np.linalg.solve(E, np.broadcast_to(CD, (len(deltas),) + CD.shape))
+    sa = np.max(np.linalg.eigvals(Ad).real, axis=1)
+    sa[ill] = math.inf
+    k = int(np.argmax(sa))
+    return float(sa[k]), deltas[k], int(np.count_nonzero(ill))
 
 
 def robust_hinfsyn_lmi(
@@ -1055,7 +1150,8 @@ def robust_hinfsyn_lmi(
     beta_range: float = 1e3,
     beta_grid: int = 7,
     beta_tol: float = 0.05,
-    sweeps: int = 1,
+    dk_iterations: int = 4,
+    dk_rtol: float = 0.01,
     backoff: float = 1.005,
     retry_backoffs: Sequence[float] = (1.01, 1.02, 1.05, 1.1),
     tol: float = 0.02,
@@ -1094,7 +1190,7 @@ def robust_hinfsyn_lmi(
         Uncertainty structure (may be empty: then this is a nominal design).
     multiplier : {'scalar', 'per_block'}, optional
         One multiplier for all blocks (the paper's beta, default) or one per block
-        (coordinate search, less conservative).
+        (D-K iteration, less conservative).
     beta : float or sequence of float, optional
         Fixed multiplier(s) in the units of ``P`` (skip the search).
     beta_range : float, optional
@@ -1105,9 +1201,17 @@ def robust_hinfsyn_lmi(
         Number of coarse log-spaced grid points (default 7).
     beta_tol : float, optional
         Tolerance of the golden-section refinement on ``log10(beta)`` (default 0.05).
-    sweeps : int, optional
-        Coordinate sweeps of the per-block search, each a golden-section search
-        over +-1 decade per block, starting from the scalar optimum (default 1).
+    dk_iterations : int, optional
+        Maximum number of D-K iterations of the per-block search (default 4). It
+        starts from the internal scale, at which the prescaling has balanced every
+        block (from the best point of the coarse scalar grid if that point is
+        infeasible); each iteration computes, for the controller of the current
+        multipliers, the per-block multipliers that minimise the certified level of
+        that closed loop (an analysis LMI in the Lyapunov matrix, the multipliers and
+        alpha), then re-synthesises with them; the level never increases.
+    dk_rtol : float, optional
+        The D-K iteration stops when an iteration improves alpha by less than this
+        fraction (default 0.01).
     backoff, retry_backoffs, tol, stability_margin, eps, rho_factor, solver, solver_options
         As in :func:`hinfsyn_lmi`; the verification uses the achieved ``alpha``
         (scaled small-gain condition evaluated with :func:`hinf_norm`).
@@ -1133,7 +1237,8 @@ def robust_hinfsyn_lmi(
         alpha^-1/2)`` has H-infinity norm <= 1 (computed by :func:`hinf_norm`).
     info : dict
         As for :func:`hinfsyn_lmi`, plus ``beta`` (multipliers per block, units of
-        ``P``), ``beta_search`` (evaluations), ``nominal_performance`` (``||f -> y||``
+        ``P``), ``beta_search`` (evaluations), ``dk_iterations`` (per-block search:
+        one record per D-K iteration), ``nominal_performance`` (``||f -> y||``
         with ``Delta = 0``), and in ``verification``: ``vertices_checked``,
         ``samples_checked``, ``worst_spectral_abscissa``, ``robustly_stable``.
 
@@ -1158,7 +1263,8 @@ def robust_hinfsyn_lmi(
     beta_range = _check_float(beta_range, "beta_range", low=1.0)
     beta_tol = _check_float(beta_tol, "beta_tol", low=0.0)
     beta_grid = _check_int(beta_grid, "beta_grid", low=2)
-    sweeps = _check_int(sweeps, "sweeps", low=1)
+    dk_iterations = _check_int(dk_iterations, "dk_iterations", low=1)
+    dk_rtol = _check_float(dk_rtol, "dk_rtol", low=0.0, low_open=False, high=1.0)
     n_vertices_max = _check_int(n_vertices_max, "n_vertices_max", low=1)
     n_samples = _check_int(n_samples, "n_samples", low=0)
     seed = _check_int(seed, "seed", low=0)
@@ -1179,14 +1285,16 @@ def robust_hinfsyn_lmi(
     lmi = core.lmi
     info: dict[str, Any] = {"times": {"scaling": core.t_scaling, "build": core.t_build}}
     evals: list[dict[str, Any]] = []
+    dk_records: list[dict[str, Any]] = []
     cache: dict[tuple, float] = {}
+    solutions: dict[tuple, dict[str, Any]] = {}
 
     def channel_beta(bs):
         return np.repeat(np.asarray(bs, float), sizes) if nb else np.zeros(0)
 
-    def evaluate(log_bs):
+    def evaluate(log_bs, force=False):
         key = tuple(np.round(np.asarray(log_bs, float), 10))
-        if key in cache:
+        if key in cache and not force:
             return cache[key]
         bs = 10.0 ** np.asarray(log_bs, float)
         lmi = core.lmi
@@ -1195,25 +1303,21 @@ def robust_hinfsyn_lmi(
         ok = status in _OK + _INACCURATE and lmi.vars["g"].value is not None
         val = float(lmi.vars["g"].value) if ok else math.inf
         cache[key] = val
+        if ok:
+            solutions[key] = lmi.values()
         evals.append({"beta": (bs * conv).tolist(), "alpha": val / core.perf_factor, "status": status, "time": dt})
         return val
 
-    t0 = time.perf_counter()
-    if nb == 0 or beta is not None:
-        if nb == 0:
-            log_b = np.zeros(0)
-        else:
-            bu = np.broadcast_to(np.asarray(beta, float), (nb,)).copy()
-            if np.any(~np.isfinite(bu)) or np.any(bu <= 0):
-                raise ValueError(f"beta must be positive and finite, got {beta!r}")
-            log_b = np.log10(bu / conv)
-        a_opt = evaluate(log_b)
-        if core.rescale_performance(a_opt):
-            cache.clear()
-            a_opt = evaluate(log_b)
-    else:
-        L = math.log10(beta_range)
-        grid = list(np.linspace(-L, L, beta_grid))
+    def solution(log_bs):
+        """LMI values at the multipliers ``log_bs`` (solved again only if not stored)."""
+        key = tuple(np.round(np.asarray(log_bs, float), 10))
+        if key not in solutions:
+            evaluate(log_bs, force=True)
+        return solutions.get(key)
+
+    def search_grid(grid, dk):
+        """Coarse log grid of one scalar multiplier (extended at its edges), then golden
+        section (scalar) or D-K iteration (per block) from its best point."""
         vals = [evaluate(np.full(nb, x)) for x in grid]
         k = int(np.argmin(vals))
         step = grid[1] - grid[0]
@@ -1230,30 +1334,58 @@ def robust_hinfsyn_lmi(
         if not np.isfinite(vals[k]):
             raise SynthesisError(
                 "robust_hinfsyn_lmi: the robust LMI is infeasible for every multiplier of the grid "
-                f"(beta in [{10**-L:.1e}, {10**L:.1e}] x internal scale); the uncertainty may be too large "
+                f"(beta in [{10**grid[0]:.1e}, {10**grid[-1]:.1e}] x internal scale); the uncertainty may be too large "
                 "to be robustly stabilised"
             )
         if core.rescale_performance(vals[k]):
             # performance channels rescaled so that alpha is of order one: re-evaluate
             cache.clear()
+            solutions.clear()
             for j in range(max(k - 1, 0), min(k + 2, len(grid))):
                 vals[j] = evaluate(np.full(nb, grid[j]))
             k = int(np.argmin(vals))
             if not np.isfinite(vals[k]):
                 raise SynthesisError("robust_hinfsyn_lmi: the rescaled robust LMI could not be solved")
-        x, a_opt = _golden(lambda x: evaluate(np.full(nb, x)), grid[k] - step, grid[k] + step, beta_tol)
-        log_b = np.full(nb, x)
-        if multiplier == "per_block" and nb > 1:
-            for _ in range(sweeps):
-                for b in range(nb):
-                    def fb(xb, b=b):
-                        lb = log_b.copy()
-                        lb[b] = xb
-                        return evaluate(lb)
+        if dk:
+            # the D-K iteration starts from the best point of the coarse scalar grid
+            log_b, a_opt = np.full(nb, grid[k]), vals[k]
+            log_b, a_opt = _dk_iteration(core, sizes, log_b, a_opt, evaluate, solution, dk_iterations, dk_rtol,
+                                         solver, solver_options, dk_records)
+        else:
+            x, a_opt = _golden(lambda x: evaluate(np.full(nb, x)), grid[k] - step, grid[k] + step, beta_tol)
+            log_b = np.full(nb, x)
+        return log_b, a_opt
 
-                    xb, ab = _golden(fb, log_b[b] - 1.0, log_b[b] + 1.0, beta_tol)
-                    if ab < a_opt:
-                        log_b[b], a_opt = xb, ab
+    t0 = time.perf_counter()
+    if nb == 0 or beta is not None:
+        if nb == 0:
+            log_b = np.zeros(0)
+        else:
+            bu = np.broadcast_to(np.asarray(beta, float), (nb,)).copy()
+            if np.any(~np.isfinite(bu)) or np.any(bu <= 0):
+                raise ValueError(f"beta must be positive and finite, got {beta!r}")
+            log_b = np.log10(bu / conv)
+        a_opt = evaluate(log_b)
+        if core.rescale_performance(a_opt):
+            cache.clear()
+            solutions.clear()
+            a_opt = evaluate(log_b)
+    else:
+        L = math.log10(beta_range)
+        grid = list(np.linspace(-L, L, beta_grid))
+        # the internal scale first (the prescaling balances every block): bring the
+        # performance level to order one before any search, so that nothing is solved twice
+        if core.rescale_performance(evaluate(np.zeros(nb))):
+            cache.clear()
+            solutions.clear()
+        a0 = evaluate(np.zeros(nb))
+        dk = multiplier == "per_block" and nb > 1
+        if dk and np.isfinite(a0):
+            # per-block multipliers: D-K iteration from the internal scale
+            log_b, a_opt = _dk_iteration(core, sizes, np.zeros(nb), a0, evaluate, solution, dk_iterations,
+                                         dk_rtol, solver, solver_options, dk_records)
+        else:
+            log_b, a_opt = search_grid(grid, dk)
     info["times"]["beta_search"] = time.perf_counter() - t0
     info["times"]["build"] = core.t_build
     if not np.isfinite(a_opt):
@@ -1268,6 +1400,7 @@ def robust_hinfsyn_lmi(
         beta=beta_user.tolist(),
         multiplier=multiplier,
         beta_search=evals,
+        dk_iterations=dk_records,
         lmi_optimum=a_opt / core.perf_factor,
         conditioning={"scaling": sc.condition()},
     )

@@ -11,8 +11,20 @@ _FIG_CONTROL = {
 }
 
 
-def _fig_outputs(fig):
+def _fig_files(fig):
     return [f"{RESULTS}/figures/{fig}.{ext}" for ext in config["figures"]["formats"]]
+
+
+def _fig_outputs(fig):
+    """The figure files, the PNG flagged for the report with its caption."""
+    return [
+        (
+            report_item(f"{RESULTS}/figures/{fig}.png", fig, "Control")
+            if ext == "png"
+            else f"{RESULTS}/figures/{fig}.{ext}"
+        )
+        for ext in config["figures"]["formats"]
+    ]
 
 
 for _fig, _src in _FIG_CONTROL.items():
@@ -39,4 +51,4 @@ for _fig, _src in _FIG_CONTROL.items():
         script:
             "../scripts/figures_control.py"
 
-    FINAL_TARGETS.extend(_fig_outputs(_fig))
+    FINAL_TARGETS.extend(_fig_files(_fig))

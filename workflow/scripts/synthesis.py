@@ -26,11 +26,17 @@ from piezofgm.statespace import (
 from piezofgm.synthesis import SynthesisError, hinf_norm, hinfsyn_lmi, robust_hinfsyn_lmi
 
 
+# run times belong in the benchmark file of the job, not in the artifact
+_RUN_TIME_KEYS = {"times", "time", "time_backoff", "time_reconstruct", "time_verify"}
+
+
 def _scalars(d, prefix=""):
-    """Flatten the numeric/bool scalars of a nested info dict."""
+    """Flatten the numeric/bool scalars of a nested info dict (without run times)."""
     out = {}
     for k, v in d.items():
         key = f"{prefix}{k}"
+        if k in _RUN_TIME_KEYS:
+            continue
         if isinstance(v, dict):
             out.update(_scalars(v, key + "."))
         elif isinstance(v, (bool, np.bool_)):

@@ -81,8 +81,8 @@ control:
   backoff: 1.02               # re-solve at this factor above the optimal level
   tolerance: 0.02             # verified norm must be <= (1 + tolerance) x level
   robust:
-    multiplier: per_block     # per_block (one scaling per block) | scalar (paper, one beta: feasible, but a bound alpha above the open-loop norm)
-    beta_points: 5            # coarse log grid of each beta search (1e-4..1e4 x scale), then golden section
+    multiplier: per_block     # per_block (one multiplier per block, D-K iteration) | scalar (the paper's one beta, golden section); default: the smaller certified alpha (n = 2: 2.4e-4 vs 4.5e-4 m/N, peak 750 V vs 2160 V), also the faster
+    beta_points: 5            # coarse log grid of the scalar beta (1e-3..1e3 x internal scale)
     samples: 200              # random uncertainty samples in the a-posteriori check
 
 montecarlo:

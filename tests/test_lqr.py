@@ -91,3 +91,32 @@ def test_select_weight_finds_crossing():
     assert R == pytest.approx(1 / 250.0, rel=1e-9)
     with pytest.raises(ValueError, match="not reached"):
         lqr.select_weight(lambda r: 1.0, 2.0)
+
+
+def test_controllers_from_dataset_round_trip():
+    # the gains and LQG controllers stored by the lqr stage come back unchanged
+    import xarray as xr
+
+    from piezofgm.statespace import statespace_to_dataset
+
+    w, A, Bv, Bf, Cy, Cs = reduced_model()
+    labels = ["R1", "R2"]
+    gains, lqgs = {}, {}
+    for lb, R in zip(labels, (1e-6, 1e-2)):
+        K, _, _ = lqr.lqr_gain(A, Bv[:, None], lqr.state_weight(w), R)
+        L, _, _ = lqr.kalman_gain(A, Bf, Cs, 1.0, 1e-6)
+        gains[lb] = K[0]
+        lqgs[lb] = lqr.lqg_controller(A, Bv, Cs, K, L)
+    names = [f"{f}_{lb}" for lb in labels for f in ("lqr", "lqg")]
+    ds = xr.Dataset(
+        {"gain": (("weight", "reduced_state"), np.vstack([gains[lb] for lb in labels]))},
+        coords={"weight": labels, "controller": names},
+    )
+    for lb in labels:
+        ds = xr.merge([ds, statespace_to_dataset(lqgs[lb], f"Klqg_{lb}")], combine_attrs="override")
+    out = lqr.controllers_from_dataset(ds)
+    assert list(out) == names
+    for lb in labels:
+        np.testing.assert_array_equal(out[f"lqr_{lb}"], gains[lb])
+        for m in ("A", "B", "C", "D"):
+            np.testing.assert_array_equal(getattr(out[f"lqg_{lb}"], m), getattr(lqgs[lb], m))

@@ -191,3 +191,25 @@ def test_robustness_figures_draw_every_curve():
     assert [ln.get_linestyle() for ln in fig.axes[0].lines] == ["-", "--"]
     with pytest.raises(ValueError):
         plot_envelopes(t, {})
+
+
+def test_material_models_with_unit_factors_reproduce_the_nominal_solve():
+    # the samples skip the schema validation (done once): with unit factors they
+    # must equal the fully validated nominal modal analysis
+    from piezofgm.modal import modal_analysis
+
+    cfg = {"beam": {"elements": 4}}
+    nom = modal_analysis(cfg, 2.0)
+    factors = {"E_top": np.ones(2), "rho_bottom": np.ones(2)}
+    batch = mc.material_models(cfg, 2.0, factors, n_modes=nom.n_modes, damping="coefficients", nominal=nom)
+    for s in range(2):
+        np.testing.assert_allclose(batch.omega[s], nom.omega, rtol=1e-10)
+        np.testing.assert_allclose(batch.zeta[s], nom.damping_ratios, rtol=1e-8)
+        np.testing.assert_allclose(batch.b_actuator[s], nom.b_actuator, rtol=1e-8, atol=1e-14)
+
+
+def test_material_models_reject_a_bad_config_before_any_solve():
+    from piezofgm.config import ConfigError
+
+    with pytest.raises(ConfigError, match="beam.elements"):
+        mc.material_models({"beam": {"elements": 0}}, 2.0, {"E_top": np.ones(2)}, n_modes=2)

@@ -38,6 +38,7 @@ __all__ = [
     "select_weight",
     "modal_lqr",
     "modal_lqg",
+    "controllers_from_dataset",
 ]
 
 Q_KINDS = ("modal_energy", "identity")
@@ -369,3 +370,36 @@ def modal_lqg(
         Cs[2 * i] = np.atleast_1d(c_sensor)[i]
     L, _, poles = kalman_gain(A, Bf, Cs, process_noise, sensor_noise)
     return lqg_controller(A, Bv, Cs, np.asarray(K, dtype=float)[None, :], L), poles
+
+
+def controllers_from_dataset(ds) -> dict[str, NDArray[np.float64] | control.StateSpace]:
+    """The LQR and LQG controllers stored in an LQR comparison dataset.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Dataset with coordinates ``weight`` (labels) and ``controller``
+        (``lqr_<label>``, ``lqg_<label>``), the gains ``gain`` (``weight``,
+        ``reduced_state``) and one state space ``Klqg_<label>`` per weight
+        (:func:`piezofgm.statespace.statespace_to_dataset`).
+
+    Returns
+    -------
+    dict
+        ``lqr_<label>``: gain of ``V = -K x_r`` (ndarray, shape (2 r,));
+        ``lqg_<label>``: :class:`control.StateSpace` in the positive-feedback
+        convention; in the order of the ``controller`` coordinate.
+
+    Raises
+    ------
+    KeyError
+        If a controller of the coordinate is missing from the dataset.
+    """
+    from piezofgm.statespace import statespace_from_dataset
+
+    out: dict[str, NDArray[np.float64] | control.StateSpace] = {}
+    for lb in ds["weight"].values:
+        lb = str(lb)
+        out[f"lqr_{lb}"] = np.asarray(ds["gain"].sel(weight=lb).values, dtype=float)
+        out[f"lqg_{lb}"] = statespace_from_dataset(ds, f"Klqg_{lb}")
+    return {str(c): out[str(c)] for c in ds["controller"].values}

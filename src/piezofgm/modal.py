@@ -60,22 +60,11 @@ def _get(cfg: Mapping, path: str) -> Any:
     return node
 
 
-def _schema_available() -> bool:
-    from importlib import resources
-
-    try:
-        return resources.files("piezofgm").joinpath("schema/config.schema.yaml").is_file()
-    except (FileNotFoundError, ModuleNotFoundError):
-        return False
-
-
 def _resolve(config: Mapping) -> Mapping:
-    """Complete and validate ``config`` when the package schema is available."""
-    if _schema_available():
-        from .config import resolve_config
+    """Complete ``config`` with the defaults and validate it (``ConfigError``)."""
+    from .config import resolve_config
 
-        return resolve_config(config)
-    return config
+    return resolve_config(config)
 
 
 def _positive(cfg: Mapping, path: str) -> float:
@@ -418,7 +407,7 @@ def solve_modes(K: NDArray, M: NDArray) -> tuple[NDArray[np.float64], NDArray[np
 
 
 def modal_analysis(config: Mapping, n: float, *, piezo: bool | None = None,
-                   n_modes: int | None = None) -> ModalResult:
+                   n_modes: int | None = None, validate: bool = True) -> ModalResult:
     """Modal analysis of the FGM beam with (or without) piezoelectric layers.
 
     Parameters
@@ -433,6 +422,13 @@ def modal_analysis(config: Mapping, n: float, *, piezo: bool | None = None,
         Include the piezoelectric layers; default ``piezo.enabled``.
     n_modes : int, optional
         Keep the first ``n_modes`` flexural modes (default: all).
+    validate : bool, default True
+        Complete and validate ``config`` against the package schema. A caller
+        that solves many variants of one configuration (e.g. material
+        samples) validates it once with
+        :func:`piezofgm.config.resolve_config` and passes ``False``: the
+        configuration must then be complete; the per-value checks of the
+        beam case still run.
 
     Returns
     -------
@@ -446,7 +442,7 @@ def modal_analysis(config: Mapping, n: float, *, piezo: bool | None = None,
         For an invalid ``n`` or ``n_modes``, or a failed eigen solution (the
         message names the case).
     """
-    case = BeamCase.from_config(_resolve(config))
+    case = BeamCase.from_config(_resolve(config) if validate else config)
     if isinstance(n, bool) or not isinstance(n, (int, float, np.floating, np.integer)) \
             or not np.isfinite(n) or n < 0:
         raise ValueError(f"n must be a finite number >= 0, got {n!r}")

@@ -699,7 +699,10 @@ def material_models(
 
     if damping not in ("coefficients", "ratios"):
         raise ValueError(f"montecarlo.material_damping must be 'coefficients' or 'ratios', got {damping!r}")
-    cfg0 = copy.deepcopy(dict(config))
+    from piezofgm.config import resolve_config
+
+    # validated once; the samples only change material values, which the beam case checks
+    cfg0 = copy.deepcopy(resolve_config(dict(config), consistency=False))
     if damping == "coefficients":
         nom = nominal if nominal is not None else modal_analysis(cfg0, n)
         cfg0["damping"] = {**dict(cfg0.get("damping", {})), "method": "coefficients",
@@ -708,7 +711,7 @@ def material_models(
     items = []
     for s in range(S):
         cfg_s, n_s = material_overrides(cfg0, n, {k: float(v[s]) for k, v in factors.items()})
-        res = modal_analysis(cfg_s, n_s)
+        res = modal_analysis(cfg_s, n_s, validate=False)
         items.append(ModalArrays.from_modal(res, min(n_modes, res.n_modes)))
         if progress is not None and ((s + 1) % max(1, S // 10) == 0 or s + 1 == S):
             progress(s + 1, S)

@@ -54,10 +54,22 @@ def test_lqr_weight_reruns_lqr_and_its_readers_only(wd, graph_of_tiny_run):
     require_rules(wd, "lqr")
 
     def edit(c):
-        c["lqr"]["R"][0] *= 2.0
+        c["lqr"]["q_scale"] *= 2.0
 
     jobs = _plan(wd, edit)
     assert set(jobs) == downstream(graph_of_tiny_run, "lqr"), jobs
+
+
+def test_unused_lqr_weights_rerun_nothing(wd, graph_of_tiny_run):
+    # With lqr.selection: matched the R values are searched, so the list
+    # lqr.R is not used and an edit of it must not rerun anything.
+    require_rules(wd, "lqr")
+
+    def edit(c):
+        assert c["lqr"]["selection"] == "matched"
+        c["lqr"]["R"][0] *= 2.0
+
+    assert _plan(wd, edit) == {}
 
 
 def test_montecarlo_samples_reruns_montecarlo_and_its_readers_only(wd, graph_of_tiny_run):

@@ -4,7 +4,14 @@
 
 
 _ROB_FIG_OUT = {
-    fig: [f"{RESULTS}/figures/{fig}.{ext}" for ext in config["figures"]["formats"]]
+    fig: [
+        (
+            report_item(f"{RESULTS}/figures/{fig}.png", fig, "Robustness")
+            if ext == "png"
+            else f"{RESULTS}/figures/{fig}.{ext}"
+        )
+        for ext in config["figures"]["formats"]
+    ]
     for fig in ("fig08", "fig10", "fig11", "fig12")
 }
 _FIG8_N = [nstr(n) for n in config["figures"]["fig8_n"]]
@@ -83,4 +90,4 @@ for _fig in ("fig11", "fig12"):
 
 
 for _fig in ("fig08", "fig10", "fig11", "fig12"):
-    FINAL_TARGETS.extend(_ROB_FIG_OUT[_fig])
+    FINAL_TARGETS.extend(str(p) for p in _ROB_FIG_OUT[_fig])

@@ -1,13 +1,19 @@
 # Stage `lqr` (one job per n of control.n_values): LQR on the reduced modal
-# state (paper Eqs. 47-49) and LQG from the sensor voltage, evaluated on the
-# full-order model like the H-infinity controllers (responses, Monte Carlo, margins).
+# state (paper Eqs. 47-49) and LQG from the sensor voltage, with their nominal
+# impulse responses on the full-order model. Their Monte Carlo robustness and
+# margins are computed by the montecarlo and margins stages.
+
+
+# The lqr keys a design job uses: the weights R only when they are given.
+_LQR_KEYS = ["selection", "Q", "q_scale", "observer"] + (
+    ["R"] if config["lqr"]["selection"] == "given" else []
+)
 
 
 rule lqr:
     input:
         modal=f"{RESULTS}/modal/modal_n{{n}}.nc",
         robust=f"{RESULTS}/synthesis/robust_n{{n}}.nc",
-        reduction=f"{RESULTS}/reduction/reduction_n{{n}}.nc",
     output:
         f"{RESULTS}/lqr/lqr_n{{n}}.nc",
     log:
@@ -17,30 +23,14 @@ rule lqr:
     conda:
         "../envs/piezofgm.yaml"
     params:
-        lqr=config["lqr"],
-        montecarlo=config["montecarlo"],
+        lqr={k: config["lqr"][k] for k in _LQR_KEYS},
         simulation={
-            k: config["simulation"][k]
-            for k in ("t_end", "dt", "w_min", "w_max", "settling_band")
+            k: config["simulation"][k] for k in ("t_end", "dt", "settling_band")
         },
-        reduction={
-            "modes": config["reduction"]["modes"],
-            "uncertainty": config["reduction"]["uncertainty"],
-        },
+        modes=config["reduction"]["modes"],
         impulse=config["loads"]["impulse"],
-        physics=_PHYSICS,
         code=code_digest(
-            "lqr",
-            "margins",
-            "montecarlo",
-            "simulation",
-            "metrics",
-            "lft",
-            "modal",
-            "fe",
-            "materials",
-            "piezo",
-            "statespace",
+            "lqr", "montecarlo", "simulation", "metrics", "modal", "statespace"
         ),
     script:
         "../scripts/lqr.py"

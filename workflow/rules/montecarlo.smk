@@ -1,7 +1,8 @@
 # Stage `montecarlo` (one job per n of control.n_values): modal-level samples in
 # the designed uncertainty box and material-level samples (FE re-run per sample),
-# closed with the nominal and robust controllers; and the robust stability
-# margins (structured singular value) checked against the samples.
+# closed with the nominal, robust and LQR/LQG controllers; and the robust
+# stability margins (structured singular value) of the same controllers,
+# checked against the samples.
 
 
 # The config sections a finite-element solve of a material sample uses.
@@ -19,6 +20,7 @@ rule montecarlo:
         modal=f"{RESULTS}/modal/modal_n{{n}}.nc",
         nominal=f"{RESULTS}/synthesis/nominal_n{{n}}.nc",
         robust=f"{RESULTS}/synthesis/robust_n{{n}}.nc",
+        lqr=f"{RESULTS}/lqr/lqr_n{{n}}.nc",
     output:
         f"{RESULTS}/montecarlo/montecarlo_n{{n}}.nc",
     log:
@@ -41,6 +43,7 @@ rule montecarlo:
         physics=_PHYSICS,
         code=code_digest(
             "montecarlo",
+            "lqr",
             "simulation",
             "metrics",
             "modal",
@@ -60,6 +63,7 @@ rule margins:
         modal=f"{RESULTS}/modal/modal_n{{n}}.nc",
         nominal=f"{RESULTS}/synthesis/nominal_n{{n}}.nc",
         robust=f"{RESULTS}/synthesis/robust_n{{n}}.nc",
+        lqr=f"{RESULTS}/lqr/lqr_n{{n}}.nc",
         montecarlo=f"{RESULTS}/montecarlo/montecarlo_n{{n}}.nc",
     output:
         f"{RESULTS}/margins/margins_n{{n}}.nc",
@@ -76,7 +80,7 @@ rule margins:
         w_min=config["simulation"]["w_min"],
         w_max=config["simulation"]["w_max"],
         code=code_digest(
-            "margins", "lft", "statespace", "simulation", "montecarlo", "modal"
+            "margins", "lqr", "lft", "statespace", "simulation", "montecarlo", "modal"
         ),
     script:
         "../scripts/margins.py"

@@ -11,9 +11,11 @@ rule tables:
         lqr=expand(f"{RESULTS}/lqr/lqr_n{{n}}.nc", n=_TABLE_N),
         control_claims=f"{RESULTS}/claims/control_claims.csv",
     output:
-        comparison_csv=f"{RESULTS}/tables/control_comparison.csv",
+        comparison_csv=report_item(
+            f"{RESULTS}/tables/control_comparison.csv", "control_comparison", "Tables"
+        ),
         comparison_md=f"{RESULTS}/tables/control_comparison.md",
-        claims_csv=f"{RESULTS}/tables/claims.csv",
+        claims_csv=report_item(f"{RESULTS}/tables/claims.csv", "claims", "Tables"),
         claims_md=f"{RESULTS}/tables/claims.md",
     log:
         f"{RESULTS}/logs/tables/tables.log",

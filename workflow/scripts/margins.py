@@ -2,7 +2,8 @@
 
 For the real modal uncertainty of the reduced modes (the truncation blocks of
 the design model set to zero: the truncated modes are kept exactly, as the FE
-gives them), each controller's closed loop with the full-order model gets a
+gives them), each controller's closed loop (nominal and robust H-infinity, LQR/LQG of the
+lqr stage) with the full-order model gets a
 guaranteed margin (1 / max mu upper bound) and a destabilising perturbation;
 the Monte Carlo samples are checked against the guarantee.
 """
@@ -12,12 +13,13 @@ import numpy as np
 import xarray as xr
 
 import pipeline_io
+from piezofgm import lqr as lq
 from piezofgm import margins as mg
 from piezofgm.lft import uncertain_model_from_dataset
 from piezofgm.modal import ModalResult
 from piezofgm.statespace import modal_state_space, statespace_from_dataset
 
-CONTROLLERS = ("nominal", "robust")
+HINF_CONTROLLERS = ("nominal", "robust")
 
 
 def _v(dims, data, units, long_name):
@@ -47,10 +49,18 @@ def main(snakemake):
     data, coords = {}, {}
     out = {key: [] for key in ("margin", "mu_peak", "w_peak", "destab", "mc_upper", "mc_inside", "absc")}
     deltas = []
-    for c in CONTROLLERS:
+    controllers = {}
+    for c in HINF_CONTROLLERS:
         with xr.open_dataset(snakemake.input[c]) as ds:
-            K = statespace_from_dataset(ds.load(), "K")
-        cl = mg.uncertain_closed_loop(Mr, q, K, extra=extra)
+            controllers[c] = statespace_from_dataset(ds.load(), "K")
+    with xr.open_dataset(snakemake.input.lqr) as ds:
+        controllers.update(lq.controllers_from_dataset(ds.load()))
+    CONTROLLERS = tuple(controllers)
+    for c, K in controllers.items():
+        if isinstance(K, np.ndarray):
+            cl = mg.uncertain_closed_loop(Mr, q, extra=extra, state_feedback=K)
+        else:
+            cl = mg.uncertain_closed_loop(Mr, q, K, extra=extra)
         absc = float(np.linalg.eigvals(np.asarray(cl.A)).real.max())
         stable_mc = mcds["modal_stable"].sel(controller=c).values.astype(bool)
         unstable_sizes = box[~stable_mc]

@@ -1,16 +1,21 @@
-"""Stage montecarlo: modal- and material-level Monte Carlo of the closed loops for one n."""
+"""Stage montecarlo: modal- and material-level Monte Carlo of the closed loops for one n.
+
+The controllers are the open loop, the nominal and robust H-infinity
+controllers and the LQR/LQG designs of the lqr stage (same samples for all).
+"""
 
 
 import numpy as np
 import xarray as xr
 
 import pipeline_io
+from piezofgm import lqr as lq
 from piezofgm import montecarlo as mc
 from piezofgm.hinfnorm import hinf_norm
 from piezofgm.modal import ModalResult
 from piezofgm.statespace import statespace_from_dataset
 
-CONTROLLERS = ("open_loop", "nominal", "robust")
+HINF_CONTROLLERS = ("open_loop", "nominal", "robust")
 METRICS = {
     "peak_y": ("m", "peak |y| of the tip deflection impulse response"),
     "rms_y": ("m", "RMS of the tip deflection over the horizon"),
@@ -60,6 +65,9 @@ def main(snakemake):
     for kind in ("nominal", "robust"):
         with xr.open_dataset(snakemake.input[kind]) as ds:
             controllers[kind] = statespace_from_dataset(ds.load(), "K")
+    with xr.open_dataset(snakemake.input.lqr) as ds:
+        controllers.update(lq.controllers_from_dataset(ds.load()))
+    CONTROLLERS = tuple(controllers)
     base = mc.ModalArrays.from_modal(modal)
     modes = int(red["modes"])
     dt = float(sim["dt"])
@@ -163,7 +171,7 @@ def main(snakemake):
                                          "the Hamiltonian-bisection norm on three samples")
     coords = {
         "controller": ("controller", np.array(CONTROLLERS, dtype=str),
-                       {"units": "1", "long_name": "closed loop (open_loop: V = 0)"}),
+                       {"units": "1", "long_name": "closed loop (open_loop: V = 0; lqr_*: state feedback, lqg_*: observer)"}),
         "statistic": ("statistic", np.array(stats, dtype=str),
                       {"units": "1", "long_name": "envelope statistic over the stable samples"}),
         "time": ("time", t, {"units": "s", "long_name": "time after the impulse"}),

@@ -83,14 +83,15 @@ def main(snakemake):
                 "rms_y_m": _f(metrics.rms(tl, y)) if ok else np.nan,
                 "peak_V_V": _f(metrics.peak(V)) if ok else np.nan,
                 "rms_V_V": _f(metrics.rms(tl, V)) if ok else np.nan,
-                "guaranteed_margin": _f(lq["guaranteed_margin"].sel(controller=c)),
-                "destabilizing_scale": _f(lq["destabilizing_scale"].sel(controller=c)),
+                "guaranteed_margin": _f(mg["guaranteed_margin"].sel(controller=c)),
+                "destabilizing_scale": _f(mg["destabilizing_scale"].sel(controller=c)),
             }
             for lev in ("modal", "material"):
-                fr = _f(lq[f"{lev}_stable_fraction"].sel(controller=c))
-                lo, hi = lq[f"{lev}_stable_ci"].sel(controller=c).values
-                row[f"mc_{lev}_stable"] = fr
-                row[f"mc_{lev}_ci"] = f"[{lo:.4f}, {hi:.4f}]" if np.isfinite(fr) else ""
+                key = f"{lev}_stable_fraction"
+                row[f"mc_{lev}_stable"] = _f(mc[key].sel(controller=c)) if key in mc else np.nan
+                row[f"mc_{lev}_ci"] = (f"[{_f(mc[f'{lev}_stable_ci_low'].sel(controller=c)):.4f}, "
+                                       f"{_f(mc[f'{lev}_stable_ci_high'].sel(controller=c)):.4f}]"
+                                       if key in mc else "")
             rows.append(row)
             info[c] = row
         info["_mc"] = mc

@@ -31,7 +31,7 @@ rule synthesis:
         uncertainty=lambda wc: (
             config["reduction"]["uncertainty"] if wc.kind == "robust" else {}
         ),
-        code=code_digest("synthesis", "hinfnorm", "lft", "modal", "statespace"),
+        code=code_digest("synthesis", "hinfnorm", "lft", "modal", "statespace", "verification"),
     script:
         "../scripts/synthesis.py"
 

@@ -29,8 +29,7 @@ R_POINTS = 27
 R_LOG_TOL = 1e-3
 
 
-def _v(dims, data, units, long_name):
-    return (dims, np.asarray(data), {"units": units, "long_name": long_name})
+_v = pipeline_io.variable
 
 
 def main(snakemake):

@@ -22,8 +22,7 @@ from piezofgm.statespace import modal_state_space, statespace_from_dataset
 HINF_CONTROLLERS = ("nominal", "robust")
 
 
-def _v(dims, data, units, long_name):
-    return (dims, np.asarray(data), {"units": units, "long_name": long_name})
+_v = pipeline_io.variable
 
 
 def main(snakemake):

@@ -28,8 +28,7 @@ METRICS = {
 }
 
 
-def _v(dims, data, units, long_name, **extra):
-    return (dims, np.asarray(data), {"units": units, "long_name": long_name, **extra})
+_v = pipeline_io.variable
 
 
 def _exact_check(res, K, pert, log, label):

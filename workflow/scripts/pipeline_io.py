@@ -26,6 +26,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
+import numpy as np
+
 PACKAGES = (
     "piezofgm",
     "numpy",
@@ -136,6 +138,23 @@ def atomic_path(path: str | os.PathLike):
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def variable(dims, data, units: str, long_name: str, **attrs) -> tuple:
+    """An xarray variable tuple ``(dims, data, attrs)`` with units and long name.
+
+    Parameters
+    ----------
+    dims : str or tuple of str
+        Dimension names (``()`` for a scalar).
+    data : array_like
+        Values.
+    units, long_name : str
+        CF attributes every artifact variable carries.
+    **attrs
+        Further attributes.
+    """
+    return (dims, np.asarray(data), {"units": units, "long_name": long_name, **attrs})
 
 
 def check_metadata(ds) -> None:

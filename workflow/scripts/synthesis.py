@@ -6,14 +6,13 @@ robust:  robust design on the uncertain reduced model (modal-parameter LFT plus
          full-order model, otherwise the job fails.
 """
 
-import itertools
 import json
 
 import numpy as np
 import xarray as xr
 
 import pipeline_io
-from piezofgm.lft import close_lft, perturbed_state_space, uncertain_model_from_dataset
+from piezofgm.lft import uncertain_model_from_dataset
 from piezofgm.modal import ModalResult
 from piezofgm.statespace import (
     closed_loop,
@@ -24,6 +23,7 @@ from piezofgm.statespace import (
     statespace_to_dataset,
 )
 from piezofgm.synthesis import SynthesisError, hinf_norm, hinfsyn_lmi, robust_hinfsyn_lmi
+from piezofgm.verification import full_model_vertex_abscissa, scaled_small_gain_norm
 
 
 # run times belong in the benchmark file of the job, not in the artifact
@@ -44,22 +44,6 @@ def _scalars(d, prefix=""):
         elif isinstance(v, (int, float, np.integer, np.floating)) and np.isfinite(float(v)):
             out[key] = float(v)
     return out
-
-
-def _vertex_check(modal, modes, r_w, r_z, K):
-    """Worst spectral abscissa of K on the full model with the kept modes' parameters at
-    the vertices of the uncertainty box (2^(2 m) vertices)."""
-    worst = -np.inf
-    om, ze = np.array(modal.omega, float), np.array(modal.damping_ratios, float)
-    for signs in itertools.product((-1.0, 1.0), repeat=2 * modes):
-        dw = np.zeros(om.size)
-        dz = np.zeros(om.size)
-        dw[:modes] = signs[:modes]
-        dz[:modes] = signs[modes:]
-        G = perturbed_state_space(om, ze, modal.b_actuator, modal.b_force, modal.c_output,
-                                  modal.c_sensor, r_w, r_z, dw, dz)
-        worst = max(worst, spectral_abscissa(closed_loop(G, K)))
-    return worst
 
 
 def main(snakemake):
@@ -111,14 +95,7 @@ def main(snakemake):
         nd = unc.n_delta
         perf = CL[nd:, nd:]
         norm_check, w_peak = hinf_norm(perf)
-        b = extra_vectors["beta_block"]
-        bch = np.concatenate([np.full(s, bb) for s, bb in zip(unc.block_sizes, np.broadcast_to(b, (len(unc.block_sizes),)))])
-        so = np.concatenate([np.sqrt(bch), np.full(CL.noutputs - nd, gamma ** -0.5)])
-        si = np.concatenate([bch ** -0.5, np.full(CL.ninputs - nd, gamma ** -0.5)])
-        import control
-
-        CLs = control.ss(CL.A, CL.B * si[None, :], so[:, None] * CL.C, so[:, None] * CL.D * si[None, :])
-        scaled = hinf_norm(CLs)[0]
+        scaled = scaled_small_gain_norm(CL, unc.block_sizes, extra_vectors["beta_block"], gamma)
         log.info("%s: nominal performance %.6g, scaled small-gain norm %.6g (<= 1 + tol required)",
                  case, norm_check, scaled)
         if not scaled <= 1.0 + float(params["tolerance"]):
@@ -135,7 +112,7 @@ def main(snakemake):
             raise SynthesisError(f"{case}: the robust controller does not stabilise the full-order "
                                  f"model (spectral abscissa {absc_full:.4g})")
         unc_p = params["uncertainty"]
-        worst = _vertex_check(modal, modes, unc_p["frequency"], unc_p["damping"], K)
+        worst = full_model_vertex_abscissa(modal, modes, unc_p["frequency"], unc_p["damping"], K)
         extra["full_vertex_spectral_abscissa"] = worst
         log.info("%s: worst spectral abscissa of the full model over the %d vertices of the kept "
                  "modes' parameter box: %.4g", case, 2 ** (2 * modes), worst)

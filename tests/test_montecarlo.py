@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 from piezofgm import metrics
 from piezofgm import montecarlo as mc
+from piezofgm.hinfnorm import hinf_norm
 from piezofgm.statespace import closed_loop, modal_state_space
 
 
@@ -125,10 +126,11 @@ def test_exact_norm_callable_agrees_with_grid():
     t = np.arange(501) * 0.02
     grid = mc.evaluate_closed_loops(A, B, C, t, impulse=1.0, band=0.02, w=np.logspace(-1, 3, 400))
     exact = mc.evaluate_closed_loops(A, B, C, t, impulse=1.0, band=0.02, w=np.logspace(-1, 3, 400),
-                                     hinf=lambda s: control.norm(s, "inf"))
+                                     hinf=lambda s: hinf_norm(s, rtol=1e-10)[0])
     assert "exact" in exact.hinf_method and "grid" in grid.hinf_method
     np.testing.assert_allclose(grid.hinf, exact.hinf, rtol=1e-5)
-    assert np.all(grid.hinf <= exact.hinf * (1 + 1e-9))
+    # the grid estimate is a lower bound; the level-set value is within 2e-10 of the norm
+    assert np.all(grid.hinf <= exact.hinf * (1 + 1e-8))
 
 
 @given(seed=st.integers(0, 2**32 - 1))

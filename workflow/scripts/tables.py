@@ -161,9 +161,13 @@ def main(snakemake):
                         ref["robust"]["peak_V_V"] / r["peak_V_V"], "< 1 (settling times equal by the choice of R)",
                         ref["robust"]["peak_V_V"] < r["peak_V_V"])
                 if "R_voltage" in c:
+                    ts_lqr = r["settling_time_s"]
+                    # an LQR response that does not settle within the horizon has no
+                    # ratio to report: say so instead of printing robust / inf = 0
+                    ratio = ts_rob / ts_lqr if np.isfinite(ts_lqr) else f"{fam} not settled within the horizon"
                     add(f"better performance than {fam} at equal peak voltage (n = {nr:g})", "6.4",
-                        "settling time robust / " + r["controller"], ts_rob / r["settling_time_s"],
-                        "< 1 (peak voltages equal by the choice of R)", ts_rob < r["settling_time_s"])
+                        "settling time robust / " + r["controller"], ratio,
+                        "< 1 (peak voltages equal by the choice of R)", bool(ts_rob < ts_lqr))
     for n, info in per_n.items():
         mc = info["_mc"]
         if "material_in_box" not in mc:

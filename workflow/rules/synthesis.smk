@@ -31,7 +31,9 @@ rule synthesis:
         uncertainty=lambda wc: (
             config["reduction"]["uncertainty"] if wc.kind == "robust" else {}
         ),
-        code=code_digest("synthesis", "hinfnorm", "lft", "modal", "statespace", "verification"),
+        code=code_digest(
+            "synthesis", "hinfnorm", "lft", "modal", "statespace", "verification"
+        ),
     script:
         "../scripts/synthesis.py"
 

@@ -119,11 +119,17 @@ def default_config() -> dict:
     return _defaults(schema(), schema())
 
 
-def _merge(base: dict, over: Mapping) -> dict:
-    out = copy.deepcopy(base)
+def merge_config(base: Mapping, over: Mapping) -> dict:
+    """Recursive merge of configuration mappings, ``over`` winning.
+
+    Nested mappings are merged key by key; any other value (lists included)
+    is replaced, as Snakemake merges a ``--configfile`` onto ``configfile:``.
+    Neither argument is modified.
+    """
+    out = copy.deepcopy(dict(base))
     for k, v in over.items():
-        if isinstance(v, Mapping) and isinstance(out.get(k), dict):
-            out[k] = _merge(out[k], v)
+        if isinstance(v, Mapping) and isinstance(out.get(k), Mapping):
+            out[k] = merge_config(out[k], v)
         else:
             out[k] = copy.deepcopy(v)
     return out
@@ -365,24 +371,15 @@ def consistency_problems(config: Mapping) -> list[tuple[str, str]]:
                 )
             )
 
-    if nstr(control["n_reference"]) not in control_n:
-        out.append(
-            (
-                "control.n_reference",
-                f"must be one of control.n_values {_names(control['n_values'])} "
-                f"(the reference figures need a controller for it), got {nstr(control['n_reference'])}",
-            )
-        )
+    def member(key, value, pool, pool_key, pool_values, why=""):
+        if nstr(value) not in pool:
+            out.append((key, f"must be one of {pool_key} {_names(pool_values)}{why}, got {nstr(value)}"))
+
+    member("control.n_reference", control["n_reference"], control_n, "control.n_values",
+           control["n_values"], " (the reference figures need a controller for it)")
     subset("control.n_values", control["n_values"], modal_n, "modal.n_values")
     subset("table1.n_values", config["table1"]["n_values"], modal_n, "modal.n_values")
-    if nstr(figures["fig3_n"]) not in modal_n:
-        out.append(
-            (
-                "figures.fig3_n",
-                f"must be one of modal.n_values {_names(modal['n_values'])}, "
-                f"got {nstr(figures['fig3_n'])}",
-            )
-        )
+    member("figures.fig3_n", figures["fig3_n"], modal_n, "modal.n_values", modal["n_values"])
     subset("figures.fig4_n", figures["fig4_n"], modal_n, "modal.n_values")
     subset("figures.fig8_n", figures["fig8_n"], control_n, "control.n_values")
     subset("figures.fig10_n", figures["fig10_n"], control_n, "control.n_values")
@@ -538,7 +535,7 @@ def resolve_config(config: Mapping | None = None, *, consistency: bool = True) -
     """
     if config is not None and not isinstance(config, Mapping):
         raise ConfigError("", f"the configuration must be a mapping of keys, got {_show(config)}")
-    merged = _merge(default_config(), dict(config or {}))
+    merged = merge_config(default_config(), dict(config or {}))
     return validate_config(merged, consistency=consistency)
 
 

@@ -25,6 +25,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from piezofgm.config import merge_config
+
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))  # tests/ (bad_configs)
@@ -34,16 +36,7 @@ TINY = HERE / "tiny_config.yaml"
 RUN_TIMEOUT = 600
 
 
-def merge(base: dict, over: dict) -> dict:
-    """Recursive merge of mappings (``over`` wins), as Snakemake merges configs."""
-    out = copy.deepcopy(base)
-    for k, v in over.items():
-        if isinstance(v, dict) and isinstance(out.get(k), dict):
-            out[k] = merge(out[k], v)
-        else:
-            out[k] = copy.deepcopy(v)
-    return out
-
+merge = merge_config  # Snakemake's merge of --configfile onto configfile:
 
 def paper_config() -> dict:
     return yaml.safe_load((ROOT / "config" / "config.yaml").read_text())

@@ -75,22 +75,15 @@ def _add(tar: tarfile.TarFile, name: str, data: bytes, mtime: float) -> None:
     tar.addfile(info, io.BytesIO(data))
 
 
-def _merge(base: dict, over: dict) -> dict:
-    out = dict(base)
-    for k, v in over.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
-
-
 def resolved_config(config_files: list[Path]) -> dict:
     """The validated configuration of the files, merged in order (as Snakemake does)."""
     import yaml
 
-    from piezofgm.config import validate_config
+    from piezofgm.config import merge_config, validate_config
 
     merged: dict = {}
     for f in config_files:
-        merged = _merge(merged, yaml.safe_load(Path(f).read_text()) or {})
+        merged = merge_config(merged, yaml.safe_load(Path(f).read_text()) or {})
     return validate_config(merged)
 
 

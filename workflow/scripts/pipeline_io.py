@@ -178,8 +178,11 @@ RUN_TIME_KEYS = frozenset(
 )
 
 
-def _is_run_time_key(key: str) -> bool:
-    return any(part.lower() in RUN_TIME_KEYS for part in str(key).split("."))
+def is_run_time_key(key: str) -> bool:
+    """True if a (dotted) key names a run time: a segment in :data:`RUN_TIME_KEYS`,
+    ``time`` or ``time_<step>``."""
+    parts = (part.lower() for part in str(key).split("."))
+    return any(p in RUN_TIME_KEYS or p == "time" or p.startswith("time_") for p in parts)
 
 
 def _drop_run_times(obj: Any, prefix: str, dropped: list[str]) -> Any:
@@ -187,7 +190,7 @@ def _drop_run_times(obj: Any, prefix: str, dropped: list[str]) -> Any:
         out = {}
         for k, v in obj.items():
             name = f"{prefix}.{k}" if prefix else str(k)
-            if _is_run_time_key(k):
+            if is_run_time_key(k):
                 dropped.append(name)
             else:
                 out[k] = _drop_run_times(v, name, dropped)
@@ -206,7 +209,7 @@ def strip_run_times(attrs: Mapping[str, Any]) -> tuple[dict, list[str]]:
     dropped: list[str] = []
     out: dict = {}
     for k, v in attrs.items():
-        if _is_run_time_key(k):
+        if is_run_time_key(k):
             dropped.append(k)
             continue
         if isinstance(v, str) and v.startswith("{"):

@@ -26,16 +26,12 @@ from piezofgm.synthesis import SynthesisError, hinf_norm, hinfsyn_lmi, robust_hi
 from piezofgm.verification import full_model_vertex_abscissa, scaled_small_gain_norm
 
 
-# run times belong in the benchmark file of the job, not in the artifact
-_RUN_TIME_KEYS = {"times", "time", "time_backoff", "time_reconstruct", "time_verify"}
-
-
 def _scalars(d, prefix=""):
     """Flatten the numeric/bool scalars of a nested info dict (without run times)."""
     out = {}
     for k, v in d.items():
         key = f"{prefix}{k}"
-        if k in _RUN_TIME_KEYS:
+        if pipeline_io.is_run_time_key(k):  # run times go to the benchmark file
             continue
         if isinstance(v, dict):
             out.update(_scalars(v, key + "."))
@@ -122,7 +118,7 @@ def main(snakemake):
     scal = _scalars(info)
 
     def v(data, units, long_name):
-        return ((), np.asarray(data), {"units": units, "long_name": long_name})
+        return pipeline_io.variable((), data, units, long_name)
 
     perf_units = "m/N"
     data = {

@@ -145,3 +145,42 @@ def test_hinf_grid_estimate_and_abscissa():
     A_unst[0, 1, 1] = +0.1
     norm2, _ = sim.hinf_norm_grid_batch(A_unst, B, C, D, np.logspace(-2, 2, 50))
     assert np.isinf(norm2[0]) and np.isfinite(norm2[1])
+
+
+def test_cut_divergent_unstable_oscillator_closed_form():
+    # x'' - 2 s x' + w^2 x = 0 after a unit impulse: y = exp(s t) sin(w_d t) / w_d grows;
+    # the cut is at the first sample where |y| > 10 x the reference peak
+    s_, w = 0.05, 2.0
+    A = np.array([[0.0, 1.0], [-w * w, 2 * s_]])
+    sys_ = control.ss(A, [[0.0], [1.0]], [[1.0, 0.0], [0.0, 1.0]], 0)
+    t = np.linspace(0.0, 200.0, 20001)
+    r = sim.impulse_response(sys_, t)
+    wd = np.sqrt(w * w - s_ * s_)
+    y_exact = np.exp(s_ * t) * np.sin(wd * t) / wd
+    np.testing.assert_allclose(r[0], y_exact, rtol=1e-8, atol=1e-12)
+    ref = 0.5 / wd
+    y, v, t_cut = sim.cut_divergent(t, r[0], r[1], ref, factor=10.0)
+    k = int(np.argmax(np.abs(y_exact) > 10.0 * ref))
+    assert t_cut == t[k]
+    # the envelope exp(s t) / w_d reaches 10 ref no earlier than ln(5) / s
+    assert t_cut >= np.log(5.0) / s_ - 1e-9
+    assert np.all(np.isnan(y[k:])) and np.all(np.isnan(v[k:]))
+    np.testing.assert_array_equal(y[:k], r[0][:k])
+    np.testing.assert_array_equal(v[:k], r[1][:k])
+
+
+def test_cut_divergent_leaves_bounded_and_cuts_non_finite():
+    t = np.linspace(0.0, 1.0, 11)
+    y = np.sin(t)
+    v = np.cos(t)
+    y2, v2, tc = sim.cut_divergent(t, y, v, 1.0)
+    assert np.isnan(tc)
+    np.testing.assert_array_equal(y2, y)
+    np.testing.assert_array_equal(v2, v)
+    v[4] = np.inf
+    y3, v3, tc3 = sim.cut_divergent(t, y, v, 1.0)
+    assert tc3 == t[4] and np.all(np.isnan(y3[4:])) and np.all(np.isfinite(y3[:4]))
+    with pytest.raises(ValueError, match="reference_peak"):
+        sim.cut_divergent(t, y, v, 0.0)
+    with pytest.raises(ValueError, match="one length"):
+        sim.cut_divergent(t, y[:5], v, 1.0)

@@ -39,6 +39,7 @@ __all__ = [
     "frequency_response_batch",
     "spectral_abscissa_batch",
     "hinf_norm_grid_batch",
+    "cut_divergent",
 ]
 
 
@@ -563,3 +564,53 @@ def hinf_norm_grid_batch(
     best = np.maximum(best, dinf)
     best = np.where(unstable, np.inf, best)
     return best, wbest
+
+
+def cut_divergent(
+    t: ArrayLike,
+    y: ArrayLike,
+    v: ArrayLike,
+    reference_peak: float,
+    factor: float = 10.0,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+    """Cut the time response of an unstable loop where it diverges.
+
+    The response is set to NaN from the first sample where ``|y|`` exceeds
+    ``factor * reference_peak`` or ``y`` or ``v`` is not finite; before that
+    sample it is unchanged.
+
+    Parameters
+    ----------
+    t : array_like, shape (nt,)
+        Time grid (s).
+    y, v : array_like, shape (nt,)
+        Output and second signal (e.g. the control voltage) of the same run.
+    reference_peak : float
+        Peak of a reference response (e.g. ``max |y|`` of the open loop), > 0.
+    factor : float, optional
+        Divergence threshold relative to ``reference_peak`` (default 10).
+
+    Returns
+    -------
+    y_cut, v_cut : ndarray
+        Copies of ``y`` and ``v``, NaN from the divergence on.
+    t_cut : float
+        Time of the first cut sample, NaN if nothing was cut.
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.array(y, dtype=float)
+    v = np.array(v, dtype=float)
+    if t.ndim != 1 or y.shape != t.shape or v.shape != t.shape:
+        raise ValueError(f"t, y and v must be 1-D of one length, got shapes {t.shape}, {y.shape}, {v.shape}")
+    if not (np.isfinite(reference_peak) and reference_peak > 0):
+        raise ValueError(f"reference_peak must be positive and finite, got {reference_peak}")
+    if not (np.isfinite(factor) and factor > 0):
+        raise ValueError(f"factor must be positive and finite, got {factor}")
+    with np.errstate(invalid="ignore"):
+        bad = ~np.isfinite(y) | ~np.isfinite(v) | (np.abs(y) > factor * reference_peak)
+    if not bad.any():
+        return y, v, float("nan")
+    k0 = int(np.argmax(bad))
+    y[k0:] = np.nan
+    v[k0:] = np.nan
+    return y, v, float(t[k0])

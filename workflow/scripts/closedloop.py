@@ -13,7 +13,7 @@ import xarray as xr
 import pipeline_io
 from piezofgm.metrics import peak, settling_time
 from piezofgm.modal import ModalResult
-from piezofgm.simulation import frequency_response, impulse_response
+from piezofgm.simulation import cut_divergent, frequency_response, impulse_response
 from piezofgm.statespace import closed_loop, modal_state_space, spectral_abscissa, statespace_from_dataset
 
 MODELS = ("reduced", "full")
@@ -88,13 +88,8 @@ def main(snakemake):
         ol_peak = np.nanmax(np.abs(y[a, 0]))
         for b in range(1, nc):
             if absc[a, b] >= 0:
-                bad = ~np.isfinite(y[a, b]) | (np.abs(y[a, b]) > DIVERGENCE_FACTOR * ol_peak) \
-                    | ~np.isfinite(V[a, b])
-                if bad.any():
-                    k0 = int(np.argmax(bad))
-                    div_t[a, b] = t[k0]
-                    y[a, b, k0:] = np.nan
-                    V[a, b, k0:] = np.nan
+                y[a, b], V[a, b], div_t[a, b] = cut_divergent(t, y[a, b], V[a, b], ol_peak,
+                                                              DIVERGENCE_FACTOR)
                 log.warning("%s: %s controller on the %s model is UNSTABLE (spectral abscissa %.4g); "
                             "response cut at t = %s s", case, CONTROLLERS[b], mname, absc[a, b], div_t[a, b])
     stable = (absc < 0).astype(np.int8)

@@ -91,6 +91,14 @@ def startup_cost(cwd: Path) -> dict[str, float]:
     return out
 
 
+def release(work: Path, keep: bool) -> None:
+    """Remove the run directory, or say where it was kept."""
+    if keep:
+        print(f"\nrun directory kept: {work}")
+    else:
+        shutil.rmtree(work, ignore_errors=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--cores", type=int, default=2)
@@ -144,10 +152,7 @@ def main() -> None:
         )
         + "\n"
     )
-    if args.keep:
-        print(f"\nrun directory kept: {work}")
-    else:
-        shutil.rmtree(work, ignore_errors=True)
+    release(work, args.keep)
 
 
 if __name__ == "__main__":

@@ -5,7 +5,10 @@ d21_zero / singular in turn) this script records
 
 * ``hinfsyn_lmi``: success or SynthesisError, time, achieved norm / level, and the
   achieved norm relative to an independent optimum (two-Riccati gamma bisection for
-  regular plants, elimination LMIs in X, Y only for singular ones);
+  regular plants, the exact Nevanlinna-Pick infimum for doubly singular ones, the
+  smaller of the elimination-LMI infimum and a regularised-Riccati upper bound for
+  the one-sided singular ones) and which route produced the controller (LMI, or the
+  regularised-Riccati refinement of singular problems);
 * ``control.hinfsyn`` (needs slycot, optional extra ``bench``) on the same plant, in
   a subprocess with a timeout: time, hang / error, whether its controller is
   stabilising and whether the gamma it reports matches the norm it achieves;
@@ -197,7 +200,9 @@ def main(argv=None):
                 lmi_ratio_level=g / info["level"],
                 lmi_backoff=info["backoff"],
                 lmi_ratio_ref=g / ref if ref > 0 else math.nan,
-                lmi_cond_xy=info["conditioning"]["cond_I_minus_XY"],
+                lmi_cond_xy=info["conditioning"].get("cond_I_minus_XY", math.nan),
+                lmi_method=info["method"],
+                lmi_regularization=info.get("regularization", math.nan),
             )
         except SynthesisError as exc:
             row.update(lmi_status="SynthesisError", lmi_time=time.perf_counter() - t0, lmi_error=str(exc)[:120])
@@ -264,6 +269,8 @@ def main(argv=None):
         kr = [r for r in rows if r["kind"] == kind]
         ko = [r for r in kr if r["lmi_status"] == "ok" and r.get("lmi_ratio_ref", 9) <= 1.02]
         lines.append(f"| {kind}: ok and within 2 % | {len(ko)} / {len(kr)} |")
+    for method in ("lmi", "lmi+riccati_refinement", "riccati_refinement"):
+        lines.append(f"| controllers from route {method} | {sum(r.get('lmi_method') == method for r in ok)} |")
     if ok:
         ts = np.array([r["lmi_time"] for r in ok])
         lines.append(f"| hinfsyn_lmi time: median, max (s) | {np.median(ts):.2f}, {ts.max():.2f} |")

@@ -9,7 +9,10 @@ optima are computed by methods independent of :func:`piezofgm.synthesis.hinfsyn_
   Control* (1996), Sec. 17: X = Ric(H_inf) >= 0, Y = Ric(J_inf) >= 0, rho(X Y) < gamma^2;
 * any problem (in particular singular ones): minimisation of gamma over the
   elimination (projection-lemma) LMIs in X and Y only (Gahinet & Apkarian 1994,
-  Thm. 4.3), which involve no controller variables.
+  Thm. 4.3), which involve no controller variables;
+* doubly singular single-channel problems (the 'singular' kind, the paper's case):
+  the exact infimum in closed form by Nevanlinna-Pick interpolation
+  (:func:`pick_infimum`), with no state-space optimisation at all.
 """
 
 from __future__ import annotations
@@ -312,13 +315,66 @@ def regularised_riccati_optimum(P, nmeas, ncon, eps_list=(1e-2, 1e-3, 1e-4)):
     return min(vals) if vals else None
 
 
+def _transmission_zeros(A, b, c):
+    """Finite zeros of the SISO system (A, b, c, 0): finite generalized eigenvalues of
+    the Rosenbrock pencil, computed on a frequency-scaled, normalised realisation."""
+    n = A.shape[0]
+    ev = np.abs(np.linalg.eigvals(A))
+    w0 = float(np.sqrt(ev.min() * ev.max()))
+    M = np.block([[A / w0, b / np.linalg.norm(b)], [c / np.linalg.norm(c), np.zeros((1, 1))]])
+    N = sla.block_diag(np.eye(n), np.zeros((1, 1)))
+    z = sla.eigvals(M, N)
+    z = z[np.isfinite(z) & (np.abs(z) < 1e8)]
+    return z * w0
+
+
+def pick_infimum(case: PlantCase) -> float:
+    """Exact H-infinity infimum of a doubly singular single-channel plant ('singular' kind).
+
+    The plant is stable, so every stabilising controller is u = Q (y - G_vu u) with
+    Q in RH-infinity (Youla) and the closed loop is F = G_yf + G_yu G_vf Q. As Q ranges
+    over RH-infinity, F ranges over a dense subset of the H-infinity functions that
+    interpolate F(z_i) = G_yf(z_i) at the right-half-plane zeros z_i of G_yu G_vf (the
+    zeros at infinity only make the infimum unattainable). By Nevanlinna-Pick the
+    smallest norm of such an F is the smallest gamma with a positive semi-definite Pick
+    matrix [(gamma^2 - w_i conj(w_j)) / (z_i + conj(z_j))], i.e.
+    gamma^2 = lambda_max(P0^-1/2 W P0 W^H P0^-1/2) with P0 = [1 / (z_i + conj(z_j))],
+    W = diag(G_yf(z_i)) (e.g. Doyle, Francis & Tannenbaum, *Feedback Control Theory*,
+    1992, Ch. 9). Needs distinct zeros (a repeated zero would add a derivative
+    condition).
+    """
+    if case.kind != "singular":
+        raise ValueError("pick_infimum is for the doubly singular kind")
+    A, B, C, D = (np.asarray(M, float) for M in (case.P.A, case.P.B, case.P.C, case.P.D))
+    if np.max(np.linalg.eigvals(A).real) >= 0:
+        raise ValueError("pick_infimum needs a stable plant")
+    Bf, Bu = B[:, :1], B[:, 1:]
+    Cy, Cv = C[:1], C[1:]
+    z = np.concatenate([_transmission_zeros(A, Bu, Cy), _transmission_zeros(A, Bf, Cv)])
+    z = z[z.real > 1e-9 * np.max(np.abs(np.linalg.eigvals(A)))]
+    if z.size == 0:
+        return 0.0
+    gaps = np.abs(z[:, None] - z[None, :])[~np.eye(z.size, dtype=bool)]
+    if gaps.size and np.min(gaps) < 1e-6 * np.max(np.abs(z)):
+        raise ValueError("repeated right-half-plane zero: derivative interpolation needed")
+    n = A.shape[0]
+    w = np.array([(Cy @ np.linalg.solve(zi * np.eye(n) - A, Bf))[0, 0] for zi in z])
+    P0 = 1.0 / (z[:, None] + z.conj()[None, :])
+    Li = np.linalg.inv(np.linalg.cholesky(P0))
+    M = Li @ np.diag(w) @ P0 @ np.diag(w.conj()) @ Li.conj().T
+    return float(np.sqrt(np.max(np.linalg.eigvalsh(0.5 * (M + M.conj().T)))))
+
+
 def reference_optimum(case: PlantCase) -> tuple[float, str]:
-    """Independent optimum: Riccati bisection for regular plants; for singular plants the
-    smaller of the elimination-LMI infimum and the regularised-Riccati upper bound (the
-    elimination LMI in X, Y alone is poorly conditioned at a singular infimum and can
-    overestimate it)."""
+    """Independent optimum: Riccati bisection for regular plants; the exact
+    Nevanlinna-Pick infimum for doubly singular plants; for the one-sided singular
+    kinds the smaller of the elimination-LMI infimum and the regularised-Riccati upper
+    bound (the elimination LMI in X, Y alone is poorly conditioned at a singular
+    infimum and can overestimate it)."""
     if case.kind == "regular":
         return riccati_optimum(case.P, case.nmeas, case.ncon), "riccati"
+    if case.kind == "singular":
+        return pick_infimum(case), "nevanlinna_pick"
     cands = []
     try:
         cands.append((elimination_optimum(case.P, case.nmeas, case.ncon), "elimination_lmi"))

@@ -2,8 +2,9 @@
 
 Expected values come from closed forms (normalised coprime-factor robust
 stabilisation, a robust-performance problem solved by hand) and from methods
-independent of the LMI synthesis (two-Riccati gamma bisection and elimination
-LMIs in tests/plantgen.py).
+independent of the LMI synthesis (two-Riccati gamma bisection, elimination
+LMIs and, for doubly singular plants, the exact Nevanlinna-Pick infimum in
+tests/plantgen.py).
 """
 
 from __future__ import annotations
@@ -19,7 +20,13 @@ import scipy.linalg as sla
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from plantgen import elimination_optimum, modal_plant, reference_optimum, riccati_optimum  # noqa: E402
+from plantgen import (  # noqa: E402
+    elimination_optimum,
+    modal_plant,
+    pick_infimum,
+    reference_optimum,
+    riccati_optimum,
+)
 
 from piezofgm.hinfnorm import hinf_norm  # noqa: E402
 from piezofgm.synthesis import (  # noqa: E402
@@ -142,15 +149,14 @@ def test_generated_plant(results, seed):
     assert hinf_norm(CL)[0] == pytest.approx(gamma, rel=1e-5)
     assert gamma <= 1.02 * info["level"]
     assert ver["stable"] and ver["passed"]
-    # Within 2 % of the independent optimum (acceptance criterion of the synthesis).
-    # Known shortfall: for doubly singular problems (D12 = 0 and D21 = 0) the LMI
-    # optimum found by the interior-point solver is itself 1-5 % above the infimum
-    # (which is approached only with unbounded X, Y), so only 5 % is asserted there;
-    # benchmarks/bench_synthesis.py reports the distribution.
-    assert gamma <= (1.05 if case.kind == "singular" else 1.02) * ref
-    # a controller cannot beat the optimum (the singular references are upper bounds or
-    # LMI infima accurate to ~1e-2)
-    assert gamma >= ref * (1 - (1e-4 if how == "riccati" else 2e-2))
+    # Within 2 % of the independent optimum (acceptance criterion of the synthesis);
+    # for doubly singular plants that is the exact infimum, which no controller attains.
+    assert gamma <= 1.02 * ref
+    # a controller cannot beat the optimum (the one-sided singular references are
+    # upper bounds or LMI infima accurate to ~1e-2)
+    assert gamma >= ref * (1 - {"riccati": 1e-4, "nevanlinna_pick": 1e-6}.get(how, 2e-2))
+    if case.kind == "regular":
+        assert info["method"] == "lmi"
 
 
 def test_success_rate(results):
@@ -164,6 +170,49 @@ def test_riccati_and_elimination_references_agree():
     r1 = riccati_optimum(case.P, 1, 1)
     r2 = elimination_optimum(case.P, 1, 1)
     assert r1 == pytest.approx(r2, rel=1e-3)
+
+
+def test_pick_infimum_agrees_with_regularised_riccati():
+    # the closed-form infimum of a doubly singular plant against a state-space method:
+    # the two-Riccati optimum of the regularised problem is an upper bound that tends
+    # to it as the regularisation goes to zero
+    case = modal_plant(7)
+    assert case.kind == "singular"
+    exact = pick_infimum(case)
+    bounds = [riccati_optimum(case.P, 1, 1, regularise=e) for e in (1e-2, 1e-3)]
+    assert exact > 0
+    assert exact * (1 - 1e-6) <= bounds[1] <= bounds[0]
+    assert bounds[1] <= 1.002 * exact
+
+
+def test_pick_infimum_single_zero_closed_form():
+    # with one real right-half-plane zero z the interpolant of least norm is the
+    # constant G_yf(z)
+    case = modal_plant(19)
+    A, B, C = (np.asarray(M, float) for M in (case.P.A, case.P.B, case.P.C))
+    zeros = [control.zeros(control.ss(A, B[:, [j]], C[[i]], 0)) for i, j in ((0, 1), (1, 0))]
+    rhp = np.concatenate([z[z.real > 0] for z in zeros])
+    assert rhp.size == 1 and abs(rhp[0].imag) < 1e-9 * abs(rhp[0])
+    z = rhp[0].real
+    g_yf = (C[:1] @ np.linalg.solve(z * np.eye(A.shape[0]) - A, B[:, :1]))[0, 0]
+    assert pick_infimum(case) == pytest.approx(abs(g_yf), rel=1e-8)
+
+
+def test_singular_refinement_reaches_the_infimum():
+    # the LMI alone stalls several per cent above the infimum of a doubly singular
+    # plant (its interior-point solution is too ill-conditioned near it); the
+    # regularised-Riccati refinement gets within 2 %, and every controller is verified
+    case = modal_plant(19)
+    exact = pick_infimum(case)
+    _, CL0, g0, info0 = hinfsyn_lmi(case.P, 1, 1, singular_refinement=False)
+    _, CL1, g1, info1 = hinfsyn_lmi(case.P, 1, 1)
+    assert info0["method"] == "lmi" and "refinement" not in info0
+    assert info1["method"] in ("lmi+riccati_refinement", "riccati_refinement")
+    assert g0 > 1.02 * exact
+    assert exact <= g1 <= 1.02 * exact
+    assert hinf_norm(CL1)[0] == pytest.approx(g1, rel=1e-5)
+    assert g1 <= (1 + 0.02) * info1["level"]
+    assert info1["regularization"] in [r["eps"] for r in info1["refinement"]]
 
 
 def test_input_output_scaling_invariance():
@@ -216,6 +265,8 @@ def test_argument_errors():
         hinfsyn_lmi(P, 1, 1, bakoff=1.1)
     with pytest.raises(ValueError, match="continuous-time"):
         hinfsyn_lmi(control.ss(P.A, P.B, P.C, P.D, 0.1), 1, 1)
+    with pytest.raises(TypeError, match="singular_refinement must be a bool"):
+        hinfsyn_lmi(P, 1, 1, singular_refinement="yes")
 
 
 def test_unstabilisable_raises():

@@ -144,9 +144,11 @@ def _real_embed(H: NDArray) -> NDArray:
 
 #: Clarabel settings of the scaling LMIs: the block-diagonal scaling constraints
 #: are kept whole (no chordal splitting into many small cones), and moderate
-#: tolerances suffice because every certificate is verified independently.
+#: tolerances suffice because every certificate is verified independently; one
+#: thread (the LMIs are small, and pipeline jobs run in parallel).
 _CLARABEL_OPTIONS = {
     "chordal_decomposition_enable": False,
+    "max_threads": 1,
     "tol_gap_abs": 1e-7,
     "tol_gap_rel": 1e-7,
     "tol_feas": 1e-7,

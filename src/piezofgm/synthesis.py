@@ -11,6 +11,10 @@ Two entry points:
   (scaled small gain) with one scalar multiplier (Xu, Li & Guo 2018, Eqs. 39-45)
   or one multiplier per uncertainty block.
 
+Singular nominal problems are, in addition, refined by a regularised
+two-Riccati continuation (:mod:`piezofgm.dgkf`) whose controllers go through the
+same verification.
+
 Both solve the bounded-real-lemma LMI after the linearising change of
 variables of Gahinet & Apkarian (1994) / Scherer, Gahinet & Chilali (1997)
 with cvxpy and Clarabel, on a scaled plant, back off from the optimum to
@@ -110,6 +114,18 @@ def _check_float(value, name, low=None, high=None, low_open=True):
     if high is not None and value > high:
         raise ValueError(f"{name} must be <= {high}, got {value}")
     return value
+
+
+def _solver_options(solver, solver_options):
+    """cvxpy ``solve`` keyword arguments: Clarabel single-threaded unless asked
+    otherwise (the LMIs are small; its threads cost more than they gain, and
+    pipeline jobs already run in parallel)."""
+    if solver_options is not None and not isinstance(solver_options, dict):
+        raise TypeError(f"solver_options must be a dict, got {type(solver_options).__name__}")
+    opts = dict(solver_options or {})
+    if str(solver).upper() == "CLARABEL":
+        opts.setdefault("max_threads", 1)
+    return opts
 
 
 def _plant_data(P, nmeas, ncon):
@@ -530,6 +546,14 @@ class _Core:
     def controller(self, v):
         """Controller in original units from LMI values of the scaled problem."""
         (Ak, Bk, Ck, Dk), cond = _reconstruct(self.scaled, v)
+        (Ak, Bk, Ck, Dk), cond_d22 = self.unscale_controller(Ak, Bk, Ck, Dk)
+        cond["cond_I_plus_Dk_D22"] = cond_d22
+        return (Ak, Bk, Ck, Dk), cond
+
+    def unscale_controller(self, Ak, Bk, Ck, Dk):
+        """Controller of the scaled plant (with ``D22 = 0``) in original units, with
+        the feedthrough ``D22`` of ``P`` put back; returns it and the condition number
+        of ``I + Dk D22``."""
         sc = self.scaling
         nw, nz = self.nw, self.nz
         su = sc.ti[nw:]
@@ -540,8 +564,7 @@ class _Core:
         Dk = su[:, None] * Dk * sy[None, :]
         Ak, Bk, Ck, Dk, cond_d22 = _remove_d22(Ak, Bk, Ck, Dk, self.D22)
         Ak, Bk, Ck = _balance_controller(Ak, Bk, Ck)
-        cond["cond_I_plus_Dk_D22"] = cond_d22
-        return (Ak, Bk, Ck, Dk), cond
+        return (Ak, Bk, Ck, Dk), cond_d22
 
 
 def _make_ss(Ak, Bk, Ck, Dk, P, nmeas, ncon):
@@ -715,6 +738,7 @@ def hinfsyn_lmi(
     rho_factor: float = 3.0,
     refine_steps: int = 6,
     regularize: float = 0.0,
+    singular_refinement: bool = True,
     solver: str = "CLARABEL",
     solver_options: dict[str, Any] | None = None,
 ):
@@ -762,10 +786,21 @@ def hinfsyn_lmi(
         ``r u`` and the inputs ``r w_r`` entering ``y`` (scaled units), which bounds
         the controller gain of singular problems; the achieved norm on ``P`` is
         still verified (default 0: no regularisation).
+    singular_refinement : bool, optional
+        For singular problems (``D12`` or ``D21`` rank deficient in scaled
+        units), also run a regularised two-Riccati continuation
+        (:mod:`piezofgm.dgkf`): the infimum of such problems is approached only by
+        controllers of unbounded gain, and the LMI becomes too ill-conditioned
+        for the interior-point solver several per cent above it. The central
+        controllers of the regularised problems for ``eps`` = 1e-2 ... 1e-8
+        (normalised units) are verified on ``P`` exactly like the LMI
+        controller, and the best verified controller of either route is
+        returned (default True). Without effect on regular problems.
     solver : str, optional
         cvxpy solver name (default ``'CLARABEL'``).
     solver_options : dict, optional
-        Keyword arguments passed to ``cvxpy.Problem.solve``.
+        Keyword arguments passed to ``cvxpy.Problem.solve`` (Clarabel runs with
+        ``max_threads=1`` unless given).
 
     Returns
     -------
@@ -784,6 +819,13 @@ def hinfsyn_lmi(
         ``verification`` (``stable``, ``spectral_abscissa``,
         ``stability_margin``, ``achieved_norm``, ``omega_peak``, ``ratio``,
         ``passed``) and ``attempts`` (one record per back-off tried).
+        ``method`` is ``'lmi'``, ``'lmi+riccati_refinement'`` (the refinement
+        improved on the LMI controller) or ``'riccati_refinement'`` (the LMI
+        route failed, ``lmi_failure`` says why); with a refinement ``level`` is
+        ``backoff`` times the regularised optimum ``riccati_optimum`` at the
+        weight ``regularization``, ``conditioning`` is that of the Riccati
+        controller (``lmi_conditioning`` keeps the LMI's), and ``refinement``
+        lists one record per weight tried.
 
     Raises
     ------
@@ -801,6 +843,10 @@ def hinfsyn_lmi(
     change of variables of Gahinet & Apkarian / Scherer et al.; the controller
     is rebuilt from ``N M^T = I - X Y`` (SVD). A solver result flagged
     ``optimal_inaccurate`` is used only through the verified controller.
+
+    On 25 generated doubly singular beam-like plants the LMI route alone ends
+    0.5-17 % above the exact (Nevanlinna-Pick) infimum, with the refinement
+    within 1.4 % of it (``benchmarks/bench_synthesis.py``).
     """
     backoff, retry, tol, stability_margin, eps = _check_common(
         backoff, retry_backoffs, tol, stability_margin, eps
@@ -808,11 +854,59 @@ def hinfsyn_lmi(
     rho_factor = _check_float(rho_factor, "rho_factor", low=1.0, low_open=False)
     refine_steps = _check_int(refine_steps, "refine_steps", low=0)
     regularize = _check_float(regularize, "regularize", low=0.0, low_open=False, high=1.0)
-    solver_options = dict(solver_options or {})
+    if not isinstance(singular_refinement, (bool, np.bool_)):
+        raise TypeError(f"singular_refinement must be a bool, got {type(singular_refinement).__name__}")
+    solver_options = _solver_options(solver, solver_options)
     t_start = time.perf_counter()
     core = _Core(P, nmeas, ncon, [], eps, regularize)
+    info: dict[str, Any] = {"times": {"scaling": core.t_scaling, "build": core.t_build}, "method": "lmi"}
+    margin = stability_margin * core.slow
+    lmi_result, lmi_failure = None, None
+    try:
+        lmi_result = _lmi_nominal(
+            core, P, info, backoff, retry, tol, margin, rho_factor, refine_steps, solver, solver_options
+        )
+    except SynthesisError as exc:
+        lmi_failure = str(exc)
+    sides = _singular_sides(core.scaled)
+    best = lmi_result
+    if singular_refinement and any(sides):
+        t0 = time.perf_counter()
+        start_level = info.get("level", math.nan) * core.perf_factor if lmi_result else math.nan
+        ric = _singular_refinement(core, P, sides, start_level, backoff, retry, tol, margin)
+        info["times"]["refinement"] = time.perf_counter() - t0
+        info["refinement"] = ric["records"]
+        if ric.get("skipped"):
+            info["refinement_skipped"] = ric["skipped"]
+        if ric["best"] is not None and (best is None or ric["best"][2] < best[2]):
+            K, CL, gamma, rec = ric["best"]
+            best = (K, CL, gamma)
+            info.update(
+                method="lmi+riccati_refinement" if lmi_result else "riccati_refinement",
+                level=rec["level"],
+                backoff=rec["backoff"],
+                backoff_step="riccati_central",
+                backoff_status="n/a",
+                verification=rec["verification"],
+                regularization=rec["eps"],
+                riccati_optimum=rec["gamma_opt"],
+            )
+            if "conditioning" in info:
+                info["lmi_conditioning"] = info["conditioning"]
+            info["conditioning"] = {"scaling": core.scaling.condition(), **rec["conditioning"]}
+    if best is None:
+        raise SynthesisError(lmi_failure or "hinfsyn_lmi: no verified controller")
+    if lmi_failure is not None:
+        info["lmi_failure"] = lmi_failure
+    info["times"]["total"] = time.perf_counter() - t_start
+    K, CL, gamma = best[:3]
+    return K, CL, float(gamma), info
+
+
+def _lmi_nominal(core, P, info, backoff, retry, tol, margin, rho_factor, refine_steps, solver, solver_options):
+    """The LMI route of :func:`hinfsyn_lmi`: minimise the level, back off, rebuild and
+    verify. Fills ``info`` and returns ``(K, CL, gamma)``; raises SynthesisError."""
     lmi = core.lmi
-    info: dict[str, Any] = {"times": {"scaling": core.t_scaling, "build": core.t_build}}
     status, dt = lmi.solve(lmi.prob_min, solver, solver_options)
     info["times"]["solve_min"] = dt
     info["solver_status"] = status
@@ -862,8 +956,8 @@ def hinfsyn_lmi(
         g_opt = hi
     info["lmi_optimum"] = g_opt / core.perf_factor
     info["conditioning"] = {"scaling": core.scaling.condition()}
-    margin = stability_margin * core.slow
     attempts = []
+    info["attempts"] = attempts
     failure = None
     for bk in (backoff,) + retry:
         level_s = bk * g_opt
@@ -882,14 +976,12 @@ def hinfsyn_lmi(
                     backoff_step=step,
                     backoff_status=bstatus,
                     verification=ver,
-                    attempts=attempts,
                 )
                 info["conditioning"].update(cond)
                 info["times"]["backoff"] = rec["time_backoff"]
                 info["times"]["reconstruct"] = rec["time_reconstruct"]
                 info["times"]["verify"] = rec["time_verify"]
-                info["times"]["total"] = time.perf_counter() - t_start
-                return K, CL, float(ver["achieved_norm"]), info
+                return K, CL, float(ver["achieved_norm"])
             rec = {"backoff": bk, "level": level, "solves": rec["solves"]}
             t0 = time.perf_counter()
         if not attempts or attempts[-1]["backoff"] != bk:
@@ -899,6 +991,111 @@ def hinfsyn_lmi(
         f"hinfsyn_lmi: no verified controller after back-offs {[a['backoff'] for a in attempts]}; "
         f"last failure: {failure} (LMI optimum {info['lmi_optimum']:.6g}, solver status {status!r})"
     )
+
+
+#: regularisation weights (normalised units) of the Riccati refinement of singular problems
+_REFINEMENT_EPS = tuple(10.0 ** (-k / 2.0) for k in range(4, 17))
+
+
+def _singular_sides(data, rel=1e-3):
+    """(control side, measurement side) singular: ``D12`` not of full column rank or
+    ``D21`` not of full row rank, up to ``rel`` times the size of ``[C1, D12]`` and
+    ``[B1; D21]`` in scaled units."""
+    A, B1, B2, C1, C2, D11, D12, D21 = data
+
+    def weak(M, need, ref):
+        s = np.linalg.svd(M, compute_uv=False) if M.size else np.zeros(0)
+        return bool(s.size < need or s[need - 1] <= rel * max(ref, 1e-300))
+
+    ref12 = float(np.linalg.norm(np.hstack([C1, D12]), 2))
+    ref21 = float(np.linalg.norm(np.vstack([B1, D21]), 2))
+    return weak(D12, D12.shape[1], ref12), weak(D21, D21.shape[0], ref21)
+
+
+def _singular_refinement(core, P, sides, start_level, backoff, retry, tol, margin):
+    """Regularised two-Riccati continuation for singular problems.
+
+    The scaled plant is balanced and normalised (:func:`piezofgm.dgkf.normalize`);
+    for ``eps`` = 1e-2, 10^-2.5, ... the regular problem
+    :func:`piezofgm.dgkf.regularize` is solved by a level bisection on the DGKF
+    conditions; its central controller at ``backoff * gamma(eps)`` (then at the
+    retry factors) is mapped back to the units of ``P`` and verified on ``P`` like
+    the LMI controller. The continuation stops after two weights in a row that do
+    not lower ``gamma(eps)`` by 0.1 % (rounding errors take over as ``eps -> 0``).
+    Returns the best verified controller and one record per ``eps``.
+    """
+    from piezofgm import dgkf
+
+    data, su, sy, nf = dgkf.normalize(dgkf.balance(core.scaled))
+    out: dict[str, Any] = {"best": None, "records": []}
+    if np.any(data[5]):
+        out["skipped"] = "D11 != 0 (the DGKF formulas used need D11 = 0)"
+        return out
+    to_orig = 1.0 / (nf * core.perf_factor)
+    hi = start_level * nf if np.isfinite(start_level) and start_level > 0 else 1.0
+    best_gamma = math.inf
+    misses = 0
+    for eps_r in _REFINEMENT_EPS:
+        d = dgkf.regularize(data, eps_r, *sides)
+        rec: dict[str, Any] = {"eps": eps_r}
+        out["records"].append(rec)
+        try:
+            sol = dgkf.optimal_level(d, hi)
+        except (np.linalg.LinAlgError, ValueError) as exc:  # pragma: no cover - defensive
+            sol, rec["failure"] = None, f"Riccati bisection failed: {exc}"
+        if sol is None:
+            rec.setdefault("failure", "no level with solvable Riccati equations")
+            misses += 1
+            if misses >= 2:
+                break
+            continue
+        rec["gamma_opt"] = sol.gamma * to_orig
+        for bk in (backoff,) + retry:
+            level_n = bk * sol.gamma
+            at = dgkf.riccati_solutions(d, level_n)
+            if at is None:
+                continue
+            try:
+                Ak, Bk, Ck, Dk = dgkf.central_controller(d, at)
+                Bk, Ck, Dk = Bk * sy[None, :], su[:, None] * Ck, su[:, None] * Dk * sy[None, :]
+                (Ak, Bk, Ck, Dk), cond_d22 = core.unscale_controller(Ak, Bk, Ck, Dk)
+            except (np.linalg.LinAlgError, SynthesisError) as exc:
+                rec["failure"] = f"controller: {exc}"
+                continue
+            if not all(np.all(np.isfinite(M)) for M in (Ak, Bk, Ck, Dk)):
+                rec["failure"] = "non-finite controller"
+                continue
+            level = level_n * to_orig
+            K = _make_ss(Ak, Bk, Ck, Dk, P, core.nmeas, core.ncon)
+            try:
+                CL, ver = _verify_nominal(P, K, core.nmeas, core.ncon, level, tol, margin)
+            except (ValueError, SynthesisError, np.linalg.LinAlgError) as exc:
+                rec["failure"] = f"verification: {exc}"
+                continue
+            rec.update(backoff=bk, level=level, achieved=ver["achieved_norm"], passed=ver["passed"])
+            if ver["passed"]:
+                rec.pop("failure", None)
+                cond = {"cond_I_plus_Dk_D22": cond_d22, "cond_X": float(np.linalg.cond(at.X)),
+                        "cond_Y": float(np.linalg.cond(at.Y)),
+                        "cond_I_minus_YX_over_gamma2": float(np.linalg.cond(
+                            np.eye(at.X.shape[0]) - at.Y @ at.X / at.gamma**2))}
+                cand = (K, CL, float(ver["achieved_norm"]), {**rec, "verification": ver, "conditioning": cond})
+                if out["best"] is None or cand[2] < out["best"][2]:
+                    out["best"] = cand
+                break
+            rec["failure"] = (
+                "closed loop not stable" if not ver["stable"]
+                else f"achieved norm {ver['achieved_norm']:.6g} exceeds (1 + {tol}) x level {level:.6g}"
+            )
+        if rec.get("passed") and sol.gamma < (1.0 - 1e-3) * best_gamma:
+            best_gamma = sol.gamma
+            hi = sol.gamma
+            misses = 0
+        else:
+            misses += 1
+            if misses >= 2:
+                break
+    return out
 
 
 # --------------------------------------------------------------------------------------
@@ -1052,13 +1249,21 @@ def _achieved_alpha(CL, n_unc, beta_ch, alpha_hint, rtol=1e-5):
             return math.inf, nominal_perf
     if _scaled_norm(CL, n_unc, beta_ch, lo) <= 1.0:
         return lo, nominal_perf
-    while hi / lo - 1.0 > rtol:
-        mid = math.sqrt(lo * hi)
-        if _scaled_norm(CL, n_unc, beta_ch, mid) <= 1.0:
-            hi = mid
-        else:
-            lo = mid
-    return hi, nominal_perf
+    # the scaled norm decreases with alpha: Brent's method on log(alpha) for the
+    # crossing of 1, then the certified side of it (scaled norm <= 1)
+    from scipy.optimize import brentq
+
+    near = hi / 1.1
+    if near > lo and _scaled_norm(CL, n_unc, beta_ch, near) > 1.0:
+        lo = near
+    root = brentq(lambda la: _scaled_norm(CL, n_unc, beta_ch, math.exp(la)) - 1.0,
+                  math.log(lo), math.log(hi), xtol=0.25 * rtol)
+    a = math.exp(root) * (1.0 + 0.5 * rtol)
+    for _ in range(8):
+        if a >= hi or _scaled_norm(CL, n_unc, beta_ch, a) <= 1.0:
+            break
+        a *= 1.0 + rtol
+    return min(a, hi), nominal_perf
 
 
 def _delta_samples(blocks, n_vertices_max, n_samples, rng):
@@ -1268,7 +1473,7 @@ def robust_hinfsyn_lmi(
     n_vertices_max = _check_int(n_vertices_max, "n_vertices_max", low=1)
     n_samples = _check_int(n_samples, "n_samples", low=0)
     seed = _check_int(seed, "seed", low=0)
-    solver_options = dict(solver_options or {})
+    solver_options = _solver_options(solver, solver_options)
     t_start = time.perf_counter()
     sizes = [b.size for b in blocks]
     # With one multiplier for all blocks, the internal prescaling must be common to all

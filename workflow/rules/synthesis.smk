@@ -32,7 +32,13 @@ rule synthesis:
             config["reduction"]["uncertainty"] if wc.kind == "robust" else {}
         ),
         code=code_digest(
-            "synthesis", "hinfnorm", "lft", "modal", "statespace", "verification"
+            "synthesis",
+            "dgkf",
+            "hinfnorm",
+            "lft",
+            "modal",
+            "statespace",
+            "verification",
         ),
     script:
         "../scripts/synthesis.py"

@@ -153,6 +153,7 @@ def main(snakemake):
     ds = xr.merge([ds, statespace_to_dataset(K, "K")], combine_attrs="override")
     ds.attrs["synthesis_info"] = json.dumps(scal, sort_keys=True)
     ds.attrs["kind"] = kind
+    ds.attrs["synthesis_method"] = str(info.get("method", "lmi"))
     pipeline_io.write_netcdf(ds, snakemake.output[0], config=params,
                              title=f"{kind} H-infinity controller, n = {n:g}", source="synthesis")
 

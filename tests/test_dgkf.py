@@ -153,3 +153,11 @@ def test_infeasible_level_returns_none():
     data = random_regular(5)
     sol = dgkf.optimal_level(data, 1.0)
     assert dgkf.riccati_solutions(data, 0.9 * sol.gamma) is None
+
+
+def test_central_controller_refuses_d11():
+    data = list(random_regular(5))
+    sol = dgkf.optimal_level(tuple(data), 1.0)
+    data[5] = np.ones_like(data[5])
+    with pytest.raises(ValueError, match="D11 = 0"):
+        dgkf.central_controller(tuple(data), sol)

@@ -280,6 +280,8 @@ def central_controller(data: Blocks, sol: RiccatiSolution) -> tuple[np.ndarray, 
         ``(Ak, Bk, Ck, Dk)``.
     """
     A, B1, B2, C1, C2, D11, D12, D21 = data
+    if np.any(D11):
+        raise ValueError("central_controller needs D11 = 0")
     X, Y, g2 = sol.X, sol.Y, sol.gamma**2
     R1 = D12.T @ D12
     R2 = D21 @ D21.T

@@ -121,16 +121,16 @@ def test_newton_refinement_lowers_the_residual():
     A = A / w0
     B = B / np.linalg.norm(B) / w0
     C = C / np.linalg.norm(C)
-    R = np.array([[1e-14]])
+    R = np.array([[1e-16]])
     S = np.zeros((A.shape[0], 1))
     Q = C.T @ C
     X0 = sla.solve_continuous_are(A, B, Q, R, s=S)
     rel0 = dgkf._residual(A, B, Q, R, S, X0)[2]
+    assert rel0 > 1e-6  # the unrefined solution would be rejected
     X = dgkf._care(A, B, Q, R, S)
     assert X is not None
     rel = dgkf._residual(A, B, Q, R, S, X)[2]
     assert rel <= 1e-6
-    assert rel <= rel0
 
 
 def test_regularisation_keeps_the_closed_loop_as_a_sub_block():

@@ -215,6 +215,17 @@ def test_singular_refinement_reaches_the_infimum():
     assert info1["regularization"] in [r["eps"] for r in info1["refinement"]]
 
 
+def test_regularised_lmi_option_is_verified_on_the_original_plant():
+    # the LMI solved for the plant with r u and r w_r appended: its controller is
+    # verified on P, and no controller beats the exact infimum
+    case = modal_plant(11)
+    exact = pick_infimum(case)
+    _, CL, g, info = hinfsyn_lmi(case.P, 1, 1, regularize=1e-3, singular_refinement=False)
+    assert info["method"] == "lmi"
+    assert exact <= g <= 1.02 * info["level"]
+    assert hinf_norm(CL)[0] == pytest.approx(g, rel=1e-5)
+
+
 def test_input_output_scaling_invariance():
     # scaling u and y changes the controller, not the optimal level
     case = modal_plant(4)

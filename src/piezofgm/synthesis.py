@@ -41,6 +41,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from piezofgm import dgkf
 from piezofgm.hinfnorm import hinf_norm, state_space_data
 
 __all__ = [
@@ -445,24 +446,6 @@ def _slowest_decay(A):
 # --------------------------------------------------------------------------------------
 
 
-def _regularized(data, r):
-    """Scaled data with the extra outputs ``r u`` and inputs ``r w_r`` (into ``y``).
-
-    The closed loop of the original plant is a sub-block of the regularised one, so a
-    controller certified at a level for the regularised problem achieves it on the
-    original plant; the regularised optimum tends to the singular infimum as r -> 0.
-    """
-    A, B1, B2, C1, C2, D11, D12, D21 = data
-    n, nw, nz, nu, ny = A.shape[0], B1.shape[1], C1.shape[0], B2.shape[1], C2.shape[0]
-    B1r = np.hstack([B1, np.zeros((n, ny))])
-    C1r = np.vstack([C1, np.zeros((nu, n))])
-    D11r = np.zeros((nz + nu, nw + ny))
-    D11r[:nz, :nw] = D11
-    D12r = np.vstack([D12, r * np.eye(nu)])
-    D21r = np.hstack([D21, r * np.eye(ny)])
-    return A, B1r, B2, C1r, C2, D11r, D12r, D21r
-
-
 class _Core:
     """Scaled problem data shared by nominal and robust synthesis."""
 
@@ -526,7 +509,9 @@ class _Core:
         beta = None if self.n_unc == 0 or not hasattr(self, "lmi") else self.lmi.p_beta.value
         data = self.scaled
         if self.regularize > 0:
-            data = _regularized(data, self.regularize)
+            # outputs r u and inputs r w_r into y: the closed loop of P is a sub-block
+            # of the regularised one, so a level certified there holds on P
+            data = dgkf.regularize(data, self.regularize, True, True)
         self.lmi = _LMIProblem(*data, n_unc=self.n_unc, eps=self.eps)
         if beta is not None:
             self.lmi.set_beta(beta)
@@ -1024,8 +1009,6 @@ def _singular_refinement(core, P, sides, start_level, backoff, retry, tol, margi
     not lower ``gamma(eps)`` by 0.1 % (rounding errors take over as ``eps -> 0``).
     Returns the best verified controller and one record per ``eps``.
     """
-    from piezofgm import dgkf
-
     data, su, sy, nf = dgkf.normalize(dgkf.balance(core.scaled))
     out: dict[str, Any] = {"best": None, "records": []}
     if np.any(data[5]):

@@ -250,7 +250,7 @@ def optimal_level(data: Blocks, hi: float, rtol: float = 1e-4, max_steps: int = 
         if low_sol is None:
             break
         sol, hi, lo = low_sol, lo, lo / 2.0
-        if lo <= 0 or lo < 1e-300:
+        if lo < 1e-300:
             return sol
     while hi / lo - 1.0 > rtol and steps < max_steps:
         mid = math.sqrt(lo * hi)

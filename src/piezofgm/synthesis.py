@@ -677,7 +677,7 @@ def _bisect_level(core, solver, solver_options, rtol=1e-3, max_solves=40):
 
 
 def _finish_nominal(core, P, v, level, tol, margin, rec):
-    """Reconstruct and verify one candidate; returns (ok, (K, CL, ver, cond), failure)."""
+    """Reconstruct and verify one LMI candidate; returns (ok, (K, CL, ver, cond), failure)."""
     t0 = time.perf_counter()
     try:
         (Ak, Bk, Ck, Dk), cond = core.controller(v)
@@ -686,6 +686,14 @@ def _finish_nominal(core, P, v, level, tol, margin, rec):
         return False, None, rec["failure"]
     rec["time_reconstruct"] = time.perf_counter() - t0
     rec["conditioning"] = cond
+    ok, result, failure = _check_controller(core, P, (Ak, Bk, Ck, Dk), level, tol, margin, rec)
+    return ok, (result + (cond,) if ok else None), failure
+
+
+def _check_controller(core, P, K_data, level, tol, margin, rec):
+    """Verify a controller (original units) on ``P`` at ``level``; returns
+    (ok, (K, CL, ver), failure) and records the verification or the failure in ``rec``."""
+    Ak, Bk, Ck, Dk = K_data
     if not all(np.all(np.isfinite(M)) for M in (Ak, Bk, Ck, Dk)):
         rec["failure"] = f"non-finite controller at level {level:.6g}"
         return False, None, rec["failure"]
@@ -699,7 +707,8 @@ def _finish_nominal(core, P, v, level, tol, margin, rec):
     rec["time_verify"] = time.perf_counter() - t0
     rec["verification"] = ver
     if ver["passed"]:
-        return True, (K, CL, ver, cond), None
+        rec.pop("failure", None)
+        return True, (K, CL, ver), None
     if not ver["stable"]:
         rec["failure"] = (
             f"closed loop not stable at level {level:.6g} (spectral abscissa "
@@ -1038,38 +1047,28 @@ def _singular_refinement(core, P, sides, start_level, backoff, retry, tol, margi
             at = dgkf.riccati_solutions(d, level_n)
             if at is None:
                 continue
+            level = level_n * to_orig
+            rec.pop("verification", None)
             try:
                 Ak, Bk, Ck, Dk = dgkf.central_controller(d, at)
                 Bk, Ck, Dk = Bk * sy[None, :], su[:, None] * Ck, su[:, None] * Dk * sy[None, :]
-                (Ak, Bk, Ck, Dk), cond_d22 = core.unscale_controller(Ak, Bk, Ck, Dk)
+                K_data, cond_d22 = core.unscale_controller(Ak, Bk, Ck, Dk)
             except (np.linalg.LinAlgError, SynthesisError) as exc:
-                rec["failure"] = f"controller: {exc}"
+                rec["failure"] = f"controller at level {level:.6g}: {exc}"
                 continue
-            if not all(np.all(np.isfinite(M)) for M in (Ak, Bk, Ck, Dk)):
-                rec["failure"] = "non-finite controller"
-                continue
-            level = level_n * to_orig
-            K = _make_ss(Ak, Bk, Ck, Dk, P, core.nmeas, core.ncon)
-            try:
-                CL, ver = _verify_nominal(P, K, core.nmeas, core.ncon, level, tol, margin)
-            except (ValueError, SynthesisError, np.linalg.LinAlgError) as exc:
-                rec["failure"] = f"verification: {exc}"
-                continue
-            rec.update(backoff=bk, level=level, achieved=ver["achieved_norm"], passed=ver["passed"])
-            if ver["passed"]:
-                rec.pop("failure", None)
+            ok, result, _ = _check_controller(core, P, K_data, level, tol, margin, rec)
+            rec.update(backoff=bk, level=level, passed=ok,
+                       achieved=rec["verification"]["achieved_norm"] if "verification" in rec else math.nan)
+            if ok:
+                K, CL, ver = result
                 cond = {"cond_I_plus_Dk_D22": cond_d22, "cond_X": float(np.linalg.cond(at.X)),
                         "cond_Y": float(np.linalg.cond(at.Y)),
                         "cond_I_minus_YX_over_gamma2": float(np.linalg.cond(
                             np.eye(at.X.shape[0]) - at.Y @ at.X / at.gamma**2))}
-                cand = (K, CL, float(ver["achieved_norm"]), {**rec, "verification": ver, "conditioning": cond})
+                cand = (K, CL, float(ver["achieved_norm"]), {**rec, "conditioning": cond})
                 if out["best"] is None or cand[2] < out["best"][2]:
                     out["best"] = cand
                 break
-            rec["failure"] = (
-                "closed loop not stable" if not ver["stable"]
-                else f"achieved norm {ver['achieved_norm']:.6g} exceeds (1 + {tol}) x level {level:.6g}"
-            )
         if rec.get("passed") and sol.gamma < (1.0 - 1e-3) * best_gamma:
             best_gamma = sol.gamma
             hi = sol.gamma
@@ -1243,10 +1242,12 @@ def _achieved_alpha(CL, n_unc, beta_ch, alpha_hint, rtol=1e-5):
                   math.log(lo), math.log(hi), xtol=0.25 * rtol)
     a = math.exp(root) * (1.0 + 0.5 * rtol)
     for _ in range(8):
-        if a >= hi or _scaled_norm(CL, n_unc, beta_ch, a) <= 1.0:
+        if a >= hi:
             break
+        if _scaled_norm(CL, n_unc, beta_ch, a) <= 1.0:
+            return a, nominal_perf
         a *= 1.0 + rtol
-    return min(a, hi), nominal_perf
+    return hi, nominal_perf  # certified by the bracketing above
 
 
 def _delta_samples(blocks, n_vertices_max, n_samples, rng):

@@ -19,6 +19,7 @@ namespace            artifact                        read by
 :class:`Lqr`         ``lqr/lqr_n<n>.nc``             montecarlo, margins, tables, Figs. 11-12
 :class:`MonteCarlo`  ``montecarlo/montecarlo_n<n>.nc``  margins, tables, Fig. 8
 :class:`Margins`     ``margins/margins_n<n>.nc``     tables
+:class:`Stability`   ``stability/stability_n<n>.nc``  Fig. stability_boundary
 ===================  ==============================  ==========================================
 
 The modal artifact's own variables (``frequency_hz``, ``mode_shape``, ...)
@@ -44,6 +45,7 @@ __all__ = [
     "Lqr",
     "MonteCarlo",
     "Margins",
+    "Stability",
 ]
 
 
@@ -348,3 +350,24 @@ class Margins:
     N = N
     CONTROLLER = Var("controller", "1", "controller")
     BLOCK = Var("block", "1", "real uncertainty block")
+
+
+class Stability:
+    """The damping ratio of the higher modes below which each controller loses stability on the full model."""
+
+    CRITICAL_RATIO = Var("critical_damping_ratio", "1",
+                         "damping ratio of the modes above the design model below which the full-model loop is "
+                         "unstable (0: stable down to ratio_low; nan: unstable up to ratio_high)")
+    BRACKET_LOW = Var("bracket_low", "1", "largest ratio found unstable (final bisection bracket)")
+    BRACKET_HIGH = Var("bracket_high", "1", "smallest ratio found stable above every unstable one")
+    STABLE_AT_LOW = Var("stable_at_low", "1", "full-model loop stable at ratio_low (ratio -> 0+) (1/0)")
+    STABLE_AT_HIGH = Var("stable_at_high", "1", "full-model loop stable at ratio_high (1/0)")
+    STABLE_AT_DESIGN = Var("stable_at_design", "1",
+                           "full-model loop stable with the modal artifact's own damping ratios (1/0)")
+    MONOTONE = Var("monotone", "1", "the scanned stable ratios form one upper interval (1/0)")
+    RATIO_LOW = Var("ratio_low", "1", "lower end of the bracket (stands for ratio -> 0+)")
+    RATIO_HIGH = Var("ratio_high", "1", "upper end of the bracket")
+    KEPT_MODES = Var("kept_modes", "1", "modes 1..kept_modes keep their damping (reduction.modes)")
+    EFFORT_WEIGHT = Var("effort_weight", "m/V", "control.effort_weight of the H-infinity designs")
+    N = N
+    CONTROLLER = Var("controller", "1", "controller (nominal, robust, lqg_<weight label>)")

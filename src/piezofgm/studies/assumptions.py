@@ -1,0 +1,316 @@
+"""Stage ``assumptions``: the claims of the paper evaluated in every scenario (the assumption map).
+
+The paper leaves the damping, the disturbance, the impulse and the design
+weights unsaid; each scenario of the study is one reading of them
+(:mod:`piezofgm.studies.scenarios`). This stage lines up the claims table
+(``tables/claims.csv``) of the paper case (scenario ``paper``, overrides
+``{}``) and of every scenario, claim by claim:
+
+- Claims are aligned by their *normalised* name (:func:`claim_key`). Some
+  claim names quote a value that changes with the scenario: the truncation
+  bound's kind (``e(s) of the uncertain model (fitted)``), the LQR design
+  the paper's "smaller R" is matched to (``; ours: lqr_R_settling (R = ...)``),
+  the designs over the field limit (``; exceeded by ...``) and the target of
+  the LQR voltage trend (``(LQR at one settling time, 10 s)``). These parts
+  are cut from the name and quoted in the metric of the row instead
+  (``[in this scenario: ...]``). The ``(n = ...)`` of a claim is its case
+  and stays in the name.
+- A claim of the union that a scenario has not produced (a case ``n`` the
+  scenario does not compute, say) has an empty ``holds`` and its metric
+  starts with ``not evaluated:`` and the reason; so does a claim the
+  scenario produced without a verdict (a trend over ``n`` with one ``n``).
+  Reported values (threshold ``(reported...)``) carry no verdict anywhere.
+
+The best scenario (:func:`best_scenario`): among the claims that state a
+finding of the paper (:data:`PAPER_FINDINGS`) and have a verdict in *every*
+scenario of the map (so that each scenario is scored on the same claims),
+the scenario in which the most of them hold. Ties go to the scenario with
+the fewest overrides (the paper case first), then to the first name in
+alphabetical order.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from typing import Any, Mapping, Sequence
+
+from piezofgm.studies.tables import Table
+
+__all__ = ["ASSUMPTIONS_COLUMNS", "RANKING_COLUMNS", "PAPER_FINDINGS", "PAPER_SCENARIO", "claim_key",
+           "is_paper_finding", "assumption_map", "best_scenario", "assumptions"]
+
+ASSUMPTIONS_COLUMNS = ("scenario", "overrides", "claim", "paper_section", "metric", "value", "threshold", "holds")
+RANKING_COLUMNS = ("rank", "scenario", "overrides", "findings_holding", "findings_scored", "best", "criterion")
+#: Name of the paper case among the scenarios.
+PAPER_SCENARIO = "paper"
+
+#: Beginnings of the normalised claim names that state a finding of the paper
+#: (Secs. 6.2-6.4 and the conclusions): spillover of the nominal design, the
+#: robust design's stability, suppression and lack of amplification, the
+#: voltage trend in n, the quoted settling times and voltage, the comparison
+#: with LQR, and the paper's own truncation bound e(s). Not findings of the
+#: paper: our checks (the uncertain model's e(s), the field limits, the
+#: material scatter, the LQR's open-loop limit) and reported values.
+PAPER_FINDINGS = (
+    "nominal controller suppresses mode",
+    "nominal controller excites higher modes of the full model",
+    "robust controller stabilises the full model",
+    "robust controller amplifies no FE mode",
+    "robust controller suppresses mode",
+    "robust controller suppresses the full-model response",
+    "robust controller stable over the designed modal box",
+    "smaller n needs a larger initial control voltage",
+    "settling time of the robust controller",
+    "settling time of LQR with the smaller R",
+    "settling time of LQR with the larger R",
+    "peak voltage of LQR with the smaller R",
+    "same performance with less voltage than",
+    "better performance than",
+    "the paper's e(s) bounds our truncation error",
+)
+
+# (pattern, replacement): the scenario-dependent parts of claim names (module docstring).
+_NORMALISE = (
+    (re.compile(r"^e\(s\) of the uncertain model \((?P<v>[^)]*)\)"), "e(s) of the uncertain model"),
+    (re.compile(r"\(LQR at one settling time, (?P<v>[^)]*)\)"), "(LQR at one settling time)"),
+    (re.compile(r"; (?P<v>ours: .*)$"), ""),
+    (re.compile(r"; (?P<v>exceeded by .*)$"), ""),
+)
+_CASE = re.compile(r"\(n = (?P<n>[^)]*)\)")
+
+
+def claim_key(claim: str) -> tuple[str, str]:
+    """The normalised name of a claim and the scenario-dependent text cut from it.
+
+    Parameters
+    ----------
+    claim : str
+        A claim as named in a ``claims.csv``.
+
+    Returns
+    -------
+    key, cut : str
+        The name shared by every scenario, and the parts removed from
+        ``claim`` (``"; "``-joined; ``""`` if none).
+
+    Examples
+    --------
+    >>> claim_key("settling time of LQR with the smaller R (n = 2); ours: lqr_R_settling (R = 1e-10)")
+    ('settling time of LQR with the smaller R (n = 2)', 'ours: lqr_R_settling (R = 1e-10)')
+    >>> claim_key("e(s) of the uncertain model (paper) bounds the truncation error V -> y (n = 2)")
+    ('e(s) of the uncertain model bounds the truncation error V -> y (n = 2)', 'paper')
+    """
+    key, cut = str(claim), []
+    for pattern, repl in _NORMALISE:
+        m = pattern.search(key)
+        if m:
+            cut.append(m.group("v"))
+            key = pattern.sub(repl, key, count=1)
+    return key, "; ".join(cut)
+
+
+def is_paper_finding(key: str) -> bool:
+    """Whether a normalised claim name states a finding of the paper (:data:`PAPER_FINDINGS`).
+
+    Examples
+    --------
+    >>> is_paper_finding("robust controller stabilises the full model (n = 2)")
+    True
+    >>> is_paper_finding("every design keeps the actuator field within piezo.max_field (n = 2)")
+    False
+    """
+    return str(key).startswith(PAPER_FINDINGS)
+
+
+def _verdict(holds: Any) -> bool | str:
+    """``True``/``False`` from a CSV cell or a bool; ``""`` for no verdict."""
+    if isinstance(holds, bool):
+        return holds
+    text = "" if holds is None else str(holds).strip()
+    if text in ("True", "False"):
+        return text == "True"
+    if text:
+        raise ValueError(f"holds must be True, False or empty, got {holds!r}")
+    return ""
+
+
+def _reported(row: Mapping[str, Any]) -> bool:
+    return str(row.get("threshold", "")).startswith("(reported")
+
+
+def _no_verdict_reason(key: str, row: Mapping[str, Any]) -> str:
+    if "smaller n" in key:
+        return "a trend over n, and this scenario has fewer than two n values"
+    if "untestable" in str(row.get("metric", "")):
+        return "a weight of the LQR comparison was not matched"
+    return "this scenario's claims table gives no verdict"
+
+
+def _missing_reason(key: str, cases: set[str]) -> str:
+    m = _CASE.search(key)
+    if m and m.group("n") not in cases:
+        return f"this scenario has no case n = {m.group('n')}"
+    return "this scenario's claims table has no such claim"
+
+
+def _index_claims(scenario: str, rows: Sequence[Mapping[str, Any]]) -> dict[str, dict]:
+    out: dict[str, dict] = {}
+    for r in rows:
+        key, cut = claim_key(r["claim"])
+        if key in out:
+            raise ValueError(f"scenario {scenario}: two claims normalise to {key!r}")
+        out[key] = {**r, "cut": cut}
+    return out
+
+
+def _row(scenario: str, overrides: str, key: str, r: Mapping | None, proto: Mapping, cases: set[str]) -> dict:
+    base = {"scenario": scenario, "overrides": overrides, "claim": key,
+            "paper_section": (r or proto).get("paper_section", "")}
+    if r is None:
+        return {**base, "metric": f"not evaluated: {_missing_reason(key, cases)}", "value": "",
+                "threshold": proto.get("threshold", ""), "holds": ""}
+    metric = str(r.get("metric", ""))
+    if r["cut"]:
+        metric = f"{metric} [in this scenario: {r['cut']}]"
+    holds = _verdict(r.get("holds"))
+    if holds == "" and not _reported(r):
+        metric = f"not evaluated: {_no_verdict_reason(key, r)}; {metric}"
+    return {**base, "metric": metric, "value": r.get("value", ""), "threshold": r.get("threshold", ""),
+            "holds": holds}
+
+
+def assumption_map(claims: Mapping[str, Sequence[Mapping[str, Any]]],
+                   overrides: Mapping[str, Mapping[str, Any]]) -> Table:
+    """Every claim of every scenario's claims table, aligned by claim (the assumption map).
+
+    Parameters
+    ----------
+    claims : mapping of str to sequence of mapping
+        Scenario name -> the rows of its ``tables/claims.csv`` (columns
+        ``claim, paper_section, metric, value, threshold, holds``; ``holds``
+        ``True``/``False``/empty, as read from the CSV or as bools). The paper
+        case is the scenario :data:`PAPER_SCENARIO`.
+    overrides : mapping of str to mapping
+        Scenario name -> its dotted overrides (``{}`` for the paper case), as
+        :func:`piezofgm.studies.scenarios.expand_scenarios` gives them.
+
+    Returns
+    -------
+    Table
+        Columns :data:`ASSUMPTIONS_COLUMNS`: per scenario (the paper case
+        first, then in the order of ``claims``) one row per claim of the
+        union (in the order first seen), ``overrides`` as a JSON object,
+        ``holds`` a bool or ``""`` (not evaluated: the metric says why, or a
+        reported value).
+
+    Raises
+    ------
+    ValueError
+        If a scenario has no overrides entry, or two of its claims share a
+        normalised name.
+
+    Examples
+    --------
+    >>> paper = [{"claim": "A (n = 2)", "paper_section": "6", "metric": "m", "value": 1.0, "threshold": "< 2",
+    ...           "holds": "True"}, {"claim": "A (n = 5)", "paper_section": "6", "metric": "m", "value": 3.0,
+    ...           "threshold": "< 2", "holds": "False"}]
+    >>> t = assumption_map({"paper": paper, "s": paper[:1]}, {"paper": {}, "s": {"damping.ratio": 0.01}})
+    >>> [(r["scenario"], r["claim"], r["holds"]) for r in t.rows]
+    [('paper', 'A (n = 2)', True), ('paper', 'A (n = 5)', False), ('s', 'A (n = 2)', True), ('s', 'A (n = 5)', '')]
+    >>> t.rows[-1]["metric"], t.rows[-1]["overrides"]
+    ('not evaluated: this scenario has no case n = 5', '{"damping.ratio": 0.01}')
+    """
+    missing = [s for s in claims if s not in overrides]
+    if missing:
+        raise ValueError(f"scenarios without overrides: {missing}")
+    order = sorted(claims, key=lambda s: s != PAPER_SCENARIO)
+    indexed = {s: _index_claims(s, claims[s]) for s in order}
+    keys: dict[str, Mapping] = {}
+    for s in order:
+        for k, r in indexed[s].items():
+            keys.setdefault(k, r)
+    rows = []
+    for s in order:
+        ov = json.dumps(dict(overrides[s]), sort_keys=True)
+        cases = {m.group("n") for k in indexed[s] for m in [_CASE.search(k)] if m}
+        rows += [_row(s, ov, k, indexed[s].get(k), proto, cases) for k, proto in keys.items()]
+    return Table(rows, ASSUMPTIONS_COLUMNS, "The paper's claims evaluated in every scenario (assumption map)")
+
+
+def best_scenario(table: Table) -> Table:
+    """The scenarios ranked by the paper findings that hold in them; the first is the best.
+
+    Parameters
+    ----------
+    table : Table
+        :func:`assumption_map` (its rows; ``holds`` bools or ``""``).
+
+    Returns
+    -------
+    Table
+        Columns :data:`RANKING_COLUMNS`, one row per scenario, best first:
+        ``findings_holding`` of the ``findings_scored`` paper findings
+        (:data:`PAPER_FINDINGS`) that have a verdict in every scenario; ties
+        to the fewest overrides, then the name; ``best`` is True on the first
+        row; ``criterion`` states the rule.
+
+    Raises
+    ------
+    ValueError
+        If the map has no scenario.
+
+    Examples
+    --------
+    >>> rows = [{"scenario": s, "overrides": o, "claim": "robust controller stabilises the full model (n = 2)",
+    ...          "holds": h} for s, o, h in (("paper", "{}", False), ("b", '{"x": 1}', True), ("a", '{"x": 2}', True))]
+    >>> [(r["scenario"], r["findings_holding"]) for r in best_scenario(Table(rows, (), "")).rows]
+    [('a', 1), ('b', 1), ('paper', 0)]
+    """
+    by_s: dict[str, dict[str, Any]] = {}
+    ovs: dict[str, str] = {}
+    for r in table.rows:
+        by_s.setdefault(r["scenario"], {})[r["claim"]] = _verdict(r["holds"])
+        ovs[r["scenario"]] = r["overrides"]
+    if not by_s:
+        raise ValueError("the assumption map has no scenario")
+    claims = set.intersection(*(set(v) for v in by_s.values()))
+    scored = sorted(c for c in claims if is_paper_finding(c) and all(v[c] != "" for v in by_s.values()))
+    score = {s: sum(v[c] is True for c in scored) for s, v in by_s.items()}
+    order = sorted(by_s, key=lambda s: (-score[s], len(json.loads(ovs[s])), s != PAPER_SCENARIO, s))
+    criterion = (f"most of the {len(scored)} paper findings with a verdict in every scenario hold; "
+                 "ties: fewest overrides, the paper case, then the name")
+    rows = [{"rank": i + 1, "scenario": s, "overrides": ovs[s], "findings_holding": score[s],
+             "findings_scored": len(scored), "best": i == 0, "criterion": criterion} for i, s in enumerate(order)]
+    return Table(rows, RANKING_COLUMNS, f"Scenarios ranked by the paper findings that hold; best: {order[0]} "
+                 f"({score[order[0]]} of {len(scored)})")
+
+
+def assumptions(claims: Mapping[str, Sequence[Mapping[str, Any]]],
+                overrides: Mapping[str, Mapping[str, Any]]) -> tuple[Table, Table]:
+    """The assumption map and the ranking of its scenarios.
+
+    Parameters
+    ----------
+    claims, overrides : mapping
+        As :func:`assumption_map`.
+
+    Returns
+    -------
+    map, ranking : Table
+        :func:`assumption_map` (its title names the best scenario) and
+        :func:`best_scenario`.
+
+    Examples
+    --------
+    >>> rows = [{"claim": "robust controller stabilises the full model (n = 2)", "holds": "True"}]
+    >>> m, rank = assumptions({"paper": rows}, {"paper": {}})
+    >>> rank.rows[0]["scenario"], m.title.endswith("best scenario: paper (1 of 1 paper findings hold)")
+    ('paper', True)
+    """
+    table = assumption_map(claims, overrides)
+    ranking = best_scenario(table)
+    top = ranking.rows[0]
+    title = (f"{table.title}; best scenario: {top['scenario']} ({top['findings_holding']} of "
+             f"{top['findings_scored']} paper findings hold)")
+    return Table(table.rows, table.columns, title), ranking

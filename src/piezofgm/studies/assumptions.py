@@ -35,10 +35,18 @@ import json
 import re
 from typing import Any, Mapping, Sequence
 
+import numpy as np
+from matplotlib.figure import Figure
+
+from piezofgm.plotting import apply_style
+from piezofgm.plotting.assumptions import plot_assumption_map
+from piezofgm.studies.figures_control import control_figure
 from piezofgm.studies.tables import Table
 
 __all__ = ["ASSUMPTIONS_COLUMNS", "RANKING_COLUMNS", "PAPER_FINDINGS", "PAPER_SCENARIO", "claim_key",
-           "is_paper_finding", "assumption_map", "best_scenario", "assumptions"]
+           "is_paper_finding", "assumption_map", "best_scenario", "assumptions", "short_label", "map_status",
+           "assumption_figure", "assumption_caption_values", "best_row", "best_values",
+           "best_figure"]
 
 ASSUMPTIONS_COLUMNS = ("scenario", "overrides", "claim", "paper_section", "metric", "value", "threshold", "holds")
 RANKING_COLUMNS = ("rank", "scenario", "overrides", "findings_holding", "findings_scored", "best", "criterion")
@@ -314,3 +322,177 @@ def assumptions(claims: Mapping[str, Sequence[Mapping[str, Any]]],
     title = (f"{table.title}; best scenario: {top['scenario']} ({top['findings_holding']} of "
              f"{top['findings_scored']} paper findings hold)")
     return Table(table.rows, table.columns, title), ranking
+
+
+# Shorter wording of the map's row labels (the table keeps the full names).
+_SHORT = (("controller", "ctrl"), ("the full model", "full model"), ("the truncation error", "trunc. error"),
+          ("initial control voltage", "initial voltage"), ("at every frequency", "everywhere"),
+          ("e(s) of the uncertain model", "uncertain-model e(s)"), ("of the full model", "(full)"))
+_LABEL_MAX = 72
+
+
+def short_label(claim: str, section: str) -> str:
+    """A row label of the map: the claim, shortened, with its paper section.
+
+    Examples
+    --------
+    >>> short_label("robust controller stabilises the full model (n = 2)", "6.3, Figs. 8-9")
+    'robust ctrl stabilises full model (n = 2) [6.3, Figs. 8-9]'
+    """
+    text = str(claim)
+    for long, short in _SHORT:
+        text = text.replace(long, short)
+    if len(text) > _LABEL_MAX:
+        text = text[: _LABEL_MAX - 3] + "..."
+    return f"{text} [{section}]" if section else text
+
+
+def map_status(table: Table) -> tuple[np.ndarray, list[str], list[str], list[str]]:
+    """The map as a matrix of verdicts: claims with a verdict somewhere against the scenarios.
+
+    Rows are the claims with a verdict in at least one scenario; if the map
+    has scenarios besides the paper case, only the claims with a verdict in
+    at least one of them (the paper case's other cases stay in the table).
+
+    Returns
+    -------
+    status : ndarray, shape (n_claims, n_scenarios)
+        1 holds, 0 does not hold, NaN not evaluated.
+    claims : list of str
+        The normalised claim names of the rows.
+    labels : list of str
+        Their :func:`short_label`.
+    scenarios : list of str
+        The columns, in the table's order.
+
+    Examples
+    --------
+    >>> rows = [{"scenario": s, "claim": c, "paper_section": "6", "holds": h}
+    ...         for s, c, h in (("paper", "a", True), ("paper", "b", False), ("s", "a", ""), ("s", "b", True))]
+    >>> status, claims, labels, scen = map_status(Table(rows, (), ""))
+    >>> status.tolist(), claims, scen
+    ([[0.0, 1.0]], ['b'], ['paper', 's'])
+    """
+    scenarios = list(dict.fromkeys(r["scenario"] for r in table.rows))
+    claims = list(dict.fromkeys(r["claim"] for r in table.rows))
+    cell = {(r["scenario"], r["claim"]): _verdict(r["holds"]) for r in table.rows}
+    section = {r["claim"]: r.get("paper_section", "") for r in table.rows}
+    others = [s for s in scenarios if s != PAPER_SCENARIO] or scenarios
+    claims = [c for c in claims if any(cell.get((s, c), "") != "" for s in others)]
+    status = np.array([[np.nan if cell.get((s, c), "") == "" else float(cell[(s, c)]) for s in scenarios]
+                       for c in claims], dtype=float).reshape(len(claims), len(scenarios))
+    return status, claims, [short_label(c, section[c]) for c in claims], scenarios
+
+
+def assumption_figure(table: Table, ranking: Table, *, style: str = "default") -> Figure:
+    """The map of claims against scenarios (:func:`map_status`), the best scenario in bold.
+
+    Parameters
+    ----------
+    table, ranking : Table
+        :func:`assumptions` (rows read back from their CSVs will do).
+    style : str
+        Matplotlib style.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> rows = [{"claim": "robust controller stabilises the full model (n = 2)", "holds": "True"}]
+    >>> m, rank = assumptions({"paper": rows}, {"paper": {}})
+    >>> len(assumption_figure(m, rank).axes[0].get_yticklabels())
+    1
+    """
+    apply_style(style)
+    status, _, labels, scenarios = map_status(table)
+    best = best_row(ranking.rows)
+    title = (f"The paper's claims in every scenario (rows: claims with a verdict in a scenario); best scenario "
+             f"(bold): {best['scenario']}, {best['findings_holding']} of {best['findings_scored']} paper findings")
+    return plot_assumption_map(status, labels, scenarios, title=title, highlight=str(best["scenario"]))
+
+
+def best_row(ranking: Sequence[Mapping[str, Any]]) -> Mapping[str, Any]:
+    """The row of the best scenario in :func:`best_scenario`'s rows (bools or CSV text).
+
+    Examples
+    --------
+    >>> best_row([{"scenario": "a", "best": "False"}, {"scenario": "b", "best": "True"}])["scenario"]
+    'b'
+    """
+    best = [r for r in ranking if str(r["best"]) == "True"]
+    if len(best) != 1:
+        raise ValueError(f"the ranking must mark one best scenario, marks {len(best)}")
+    return best[0]
+
+
+def assumption_caption_values(table: Table, ranking: Table) -> dict[str, Any]:
+    """The values the captions of the map (table and figure) quote, from the map itself.
+
+    Examples
+    --------
+    >>> rows = [{"claim": "robust controller stabilises the full model (n = 2)", "holds": "True"}]
+    >>> v = assumption_caption_values(*assumptions({"paper": rows}, {"paper": {}}))
+    >>> v["best"], v["scenarios"], v["holding"]
+    ('paper', 1, '1 of 1')
+    """
+    status, claims, _, scenarios = map_status(table)
+    best = best_row(ranking.rows)
+    evaluated = {r["scenario"]: sum(_verdict(x["holds"]) != "" for x in table.rows if x["scenario"] == r["scenario"])
+                 for r in ranking.rows}
+    return {"scenarios": len(scenarios), "scenario_names": ", ".join(scenarios),
+            "claims": len(dict.fromkeys(r["claim"] for r in table.rows)), "map_rows": len(claims),
+            "best": best["scenario"], "best_overrides": best["overrides"],
+            "holding": f"{best['findings_holding']} of {best['findings_scored']}", "criterion": best["criterion"],
+            "scores": "; ".join(f"{r['scenario']}: {r['findings_holding']}" for r in ranking.rows),
+            "evaluated": "; ".join(f"{s}: {k}" for s, k in evaluated.items()),
+            "cells_holding": int(np.nansum(status)), "cells_failing": int(np.sum(status == 0))}
+
+
+def best_values(ranking: Sequence[Mapping[str, Any]]) -> dict[str, str]:
+    """The best scenario's name, overrides, score and the criterion, for a caption.
+
+    Examples
+    --------
+    >>> best_values([{"scenario": "s", "overrides": "{}", "findings_holding": 3, "findings_scored": 4,
+    ...               "best": True, "criterion": "c"}])["best_holding"]
+    '3 of 4'
+    """
+    top = best_row(ranking)
+    return {"best_scenario": str(top["scenario"]), "best_overrides": str(top["overrides"]),
+            "best_holding": f"{top['findings_holding']} of {top['findings_scored']}",
+            "best_criterion": str(top["criterion"])}
+
+
+def best_figure(figure: str, dataset, ranking: Sequence[Mapping[str, Any]], *,
+                style: str = "default") -> tuple[Figure, dict[str, Any]]:
+    """Fig. 5, 6 or 9 drawn for the best scenario (:func:`piezofgm.studies.figures_control.control_figure`).
+
+    Parameters
+    ----------
+    figure : {"fig05", "fig06", "fig09"}
+        The figure.
+    dataset : xarray.Dataset
+        The best scenario's thickness (Fig. 5) or closedloop artifact (Figs. 6, 9).
+    ranking : sequence of mapping
+        :func:`best_scenario`'s rows (or read back from its CSV).
+    style : str
+        Matplotlib style.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        The figure, its title naming the scenario and its score.
+    best : dict
+        ``best_scenario``, ``best_overrides``, ``best_holding`` (``"k of N"``)
+        and ``best_criterion``, for the caption.
+    """
+    if figure not in ("fig05", "fig06", "fig09"):
+        raise ValueError(f"figure must be fig05, fig06 or fig09, got {figure!r}")
+    best = best_values(ranking)
+    fig = control_figure(figure, [dataset], n=float(dataset["n"]), style=style)
+    head = fig.get_suptitle()
+    fig.suptitle(f"{head}\nscenario {best['best_scenario']} (best: {best['best_holding']} paper findings hold)",
+                 fontsize=9)
+    return fig, best

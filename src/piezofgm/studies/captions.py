@@ -169,6 +169,28 @@ def _modal_values(inputs):
     return v
 
 
+def _assumptions(inputs):
+    """The map's table and figure: inputs ``assumptions`` and ``ranking``, one Table each."""
+    from piezofgm.studies.assumptions import assumption_caption_values
+
+    return assumption_caption_values(inputs["assumptions"][0], inputs["ranking"][0])
+
+
+def _figure_best(inputs):
+    """The best scenario of the ranking (input ``ranking``, its rows), for Figs. 5, 6, 9 drawn for it."""
+    from piezofgm.studies.assumptions import best_values
+
+    return best_values(inputs["ranking"][0])
+
+
+def _stability(inputs):
+    """Inputs ``stability`` (datasets), ``scenarios`` (their names) and ``overrides`` (one mapping)."""
+    from piezofgm.studies.stability import stability_caption_values
+
+    return stability_caption_values(dict(zip(inputs["scenarios"], inputs["stability"], strict=True)),
+                                    inputs["overrides"][0])
+
+
 CAPTIONED: dict[str, Callable[[Mapping[str, Sequence[xr.Dataset]]], dict[str, Any]]] = {
     "fig05": _fig05,
     "fig06": _response_figure("full", "nominal"),
@@ -185,6 +207,10 @@ CAPTIONED: dict[str, Callable[[Mapping[str, Sequence[xr.Dataset]]], dict[str, An
     "table1": _modal_values,
     "control_comparison": _tables,
     "claims": _tables,
+    "assumptions": _assumptions,
+    "assumptions_map": _assumptions,
+    "figure_best": _figure_best,
+    "stability_boundary": _stability,
 }
 """Caption-value functions of the figures and tables, by report item."""
 

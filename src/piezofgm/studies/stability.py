@@ -30,18 +30,24 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import replace
 
+import json
+
 import control
 import numpy as np
 import xarray as xr
+from matplotlib.figure import Figure
 
 from piezofgm.beam.modal import ModalData, ModalResult
 from piezofgm.io.names import Stability as ST
 from piezofgm.io.names import Synthesis
 from piezofgm.models.statespace import closed_loop, modal_state_space, spectral_abscissa, statespace_from_dataset
+from piezofgm.plotting import apply_style
+from piezofgm.plotting.assumptions import plot_stability_boundary
 from piezofgm.synthesis.lqr import controllers_from_dataset
 
 __all__ = ["RATIO_LOW", "RATIO_HIGH", "SCAN_POINTS", "RTOL", "with_higher_damping", "closed_loop_stable",
-           "critical_ratio", "stability_boundary"]
+           "critical_ratio", "stability_boundary", "group_labels", "stability_figure",
+           "stability_caption_values"]
 
 #: The lower end of the bracket, standing for a damping ratio -> 0+.
 RATIO_LOW = 1e-6
@@ -210,3 +216,99 @@ def stability_boundary(modal: ModalResult | xr.Dataset, nominal: control.StateSp
     }
     return xr.Dataset({str(k): v for k, v in data.items()},
                       coords={ST.CONTROLLER.name: ST.CONTROLLER.coord(np.array(names, dtype=str))})
+
+
+#: The key along the figure's abscissa; the other keys that vary between scenarios label its lines.
+ABSCISSA_KEY = "control.effort_weight"
+
+
+def group_labels(overrides: Mapping[str, Mapping]) -> dict[str, str]:
+    """Per scenario, the line of the stability figure: its overrides of the keys that vary, but the effort weight.
+
+    A key labels the lines if its value (or its absence) differs between the
+    scenarios other than the paper case; the scenarios that differ only in
+    ``control.effort_weight`` (and the paper case, if they override nothing
+    else that varies) share the line ``defaults``.
+
+    Examples
+    --------
+    >>> ov = {"paper": {}, "a": {"damping.ratio": 0.01, "control.effort_weight": 1e-8, "control.n_values": [2.0]},
+    ...       "b": {"damping.ratio": 0.01, "control.effort_weight": 1e-7, "control.n_values": [2.0]},
+    ...       "c": {"control.effort_weight": 1e-8, "control.n_values": [2.0]}}
+    >>> group_labels(ov)
+    {'paper': 'defaults', 'a': 'damping.ratio=0.01', 'b': 'damping.ratio=0.01', 'c': 'defaults'}
+    """
+    others = [dict(v) for s, v in overrides.items() if s != "paper"]
+    keys = sorted({k for v in others for k in v} - {ABSCISSA_KEY})
+    missing = object()
+    varying = [k for k in keys if len({json.dumps(v.get(k, missing), default=str) for v in others}) > 1]
+    return {s: ", ".join(f"{k}={json.dumps(v[k]) if not isinstance(v[k], str) else v[k]}"
+                         for k in varying if k in v) or "defaults"
+            for s, v in ((s, dict(v)) for s, v in overrides.items())}
+
+
+def stability_figure(boundaries: Mapping[str, xr.Dataset], overrides: Mapping[str, Mapping], *,
+                     style: str = "default") -> Figure:
+    """The critical damping ratio against the effort weight: a panel per controller, a line per scenario group.
+
+    Parameters
+    ----------
+    boundaries : mapping of str to xarray.Dataset
+        Scenario name -> its :func:`stability_boundary` dataset.
+    overrides : mapping of str to mapping
+        Scenario name -> its dotted overrides (:func:`group_labels` groups them).
+    style : str
+        Matplotlib style.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import control
+    >>> from piezofgm.beam.modal import ModalResult
+    >>> d = ModalResult(omega=[1.0, 3.0], zeta=[0.1, 0.01], b_actuator=[1.0, 1.0], b_force=[1.0, 1.0],
+    ...                 c_output=[1.0, 1.0], c_sensor=[1.0, 1.0], n=2.0, piezo=True)
+    >>> K0 = control.ss([], [], [], [[0.0]])
+    >>> ds = stability_boundary(d, K0, K0, modes=1, effort_weight=1e-8)
+    >>> [ax.get_title() for ax in stability_figure({"paper": ds}, {"paper": {}}).axes]
+    ['nominal', 'robust']
+    """
+    apply_style(style)
+    labels = group_labels({s: overrides[s] for s in boundaries})
+    lines: dict[str, dict[str, tuple[list, list]]] = {}
+    for s, ds in boundaries.items():
+        w = float(ds[ST.EFFORT_WEIGHT])
+        for c in ds[ST.CONTROLLER].values:
+            xs, ys = lines.setdefault(str(c), {}).setdefault(labels[s], ([], []))
+            xs.append(w)
+            ys.append(float(ds[ST.CRITICAL_RATIO].sel(controller=c)))
+    first = next(iter(boundaries.values()))
+    kept, n = int(first[ST.KEPT_MODES]), float(first[ST.N])
+    title = (f"Damping ratio of modes {kept + 1} and up (modes 1-{kept} keep theirs) below which the loop on the "
+             f"full model is unstable, n = {n:g}\n(down triangle: stable down to {RATIO_LOW:g}; up triangle: "
+             f"unstable up to {RATIO_HIGH:g})")
+    return plot_stability_boundary(lines, low=RATIO_LOW, high=RATIO_HIGH, title=title)
+
+
+def stability_caption_values(boundaries: Mapping[str, xr.Dataset], overrides: Mapping[str, Mapping]) -> dict:
+    """The values the stability figure's caption quotes, from its artifacts.
+
+    Examples
+    --------
+    >>> ds = xr.Dataset({"critical_damping_ratio": ("controller", [0.0, 0.002]), "kept_modes": 2, "n": 2.0,
+    ...                  "effort_weight": 1e-8}, coords={"controller": ["nominal", "robust"]})
+    >>> stability_caption_values({"paper": ds}, {"paper": {}})["per_scenario"]
+    'paper (defaults, effort weight 1e-08): nominal 0, robust 0.002'
+    """
+    labels = group_labels({s: overrides[s] for s in boundaries})
+    first = next(iter(boundaries.values()))
+    rows = []
+    for s, ds in boundaries.items():
+        vals = ", ".join(f"{c} {float(ds[ST.CRITICAL_RATIO].sel(controller=c)):.4g}"
+                         for c in ds[ST.CONTROLLER].values)
+        rows.append(f"{s} ({labels[s]}, effort weight {float(ds[ST.EFFORT_WEIGHT]):g}): {vals}")
+    return {"kept": int(first[ST.KEPT_MODES]), "higher": int(first[ST.KEPT_MODES]) + 1, "n": f"{float(first[ST.N]):g}",
+            "low": f"{RATIO_LOW:g}", "high": f"{RATIO_HIGH:g}", "rtol": f"{RTOL:g}", "scan": SCAN_POINTS,
+            "groups": "; ".join(dict.fromkeys(labels.values())), "per_scenario": "; ".join(rows)}

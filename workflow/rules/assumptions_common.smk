@@ -1,0 +1,68 @@
+# Helpers of the assumption study (assumptions.smk): the scenarios of the map,
+# the artifacts each contributes, and the best scenario chosen by the
+# assumptions checkpoint. Included by assumptions.smk, after common.smk.
+import csv
+
+from piezofgm.studies.scenarios import expand_scenarios
+
+# Scenario name -> its dotted overrides (scenario_defaults included); the paper case first.
+MAP_OVERRIDES = {PAPER: {}, **expand_scenarios(config)}
+MAP_SCENARIOS = list(MAP_OVERRIDES)
+
+
+def scenario_nref(name):
+    """control.n_reference of a scenario (file-name text)."""
+    return nstr(SCOPE_CONFIGS[scope_of(name)]["control"]["n_reference"])
+
+
+def stability_artifact(name):
+    """The stability artifact of a scenario, at its control.n_reference."""
+    return f"{scope_of(name)}/stability/stability_n{scenario_nref(name)}.nc"
+
+
+def claims_of(name):
+    """The claims table of a scenario."""
+    return f"{scope_of(name)}/tables/claims.csv"
+
+
+def figure_files(fig):
+    """The files of a figure under results/figures, one per figures.formats."""
+    return [f"{RESULTS}/figures/{fig}.{ext}" for ext in config["figures"]["formats"]]
+
+
+def captioned_figure(fig, category, item=None):
+    """The figure files, the PNG flagged for the report with the caption its job
+    renders (that of the report item ``item``, default the figure's name)."""
+    return [
+        captioned_item(f, item or fig, category) if f.endswith(".png") else f
+        for f in figure_files(fig)
+    ]
+
+
+def best_scenario_name():
+    """The best scenario, from the ranking the assumptions checkpoint wrote."""
+    with open(checkpoints.assumptions.get().output.ranking, newline="") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["best"] == "True"]
+    return rows[0]["scenario"]
+
+
+def best_figure_input(fig):
+    """Input function of Fig. 5, 6 or 9 of the best scenario: its artifact and the ranking."""
+    kind, stage = (
+        ("thickness", "thickness") if fig == "fig05" else ("closedloop", "closedloop")
+    )
+
+    def inputs(wildcards):
+        name = best_scenario_name()
+        return {
+            kind: f"{scope_of(name)}/{stage}/{stage}_n{scenario_nref(name)}.nc",
+            "ranking": checkpoints.assumptions.get().output.ranking,
+        }
+
+    return inputs
+
+
+def joined_templates(*items):
+    """Caption templates of several items, one after the other (a param)."""
+    parts = [caption_template(item) for item in items]
+    return lambda wildcards: "".join(part(wildcards) for part in parts)

@@ -39,6 +39,7 @@ loads:
   disturbance_position: 1.0   # x/L of the transverse point force f(t)
   output_position: 1.0        # x/L of the performance output y (deflection)
   impulse: 1.0                # N s, unit impulse of the tip force f(t) (the paper gives none)
+  impulse_match: null         # or {peak_voltage: V, controller: smaller_R}: the lqr stage computes the impulse (see the scenario impulse_344V)
 
 modal:
   n_values: [0.0, 0.5, 2.0, 3.0, 5.0, 50.0, 300.0, 10000.0]  # n with a modal artifact
@@ -129,3 +130,23 @@ figures:
   fig8_n: [2.0, 3.0, 5.0, 50.0, 300.0]
   fig10_n: [2.0, 5.0, 50.0, 300.0]
   style: default
+
+# The default study (config/README.md, "Scenarios"): readings of what the paper
+# leaves unsaid, each built under results/scenarios/<name>/ by the same rules.
+scenario_defaults:            # under every scenario's own overrides (not the paper case)
+  control: {n_values: [2.0]}  # control.n_reference only
+
+scenario_grids:               # one scenario per point: <grid>_<key>=<value>...
+  uniform:                    # uniform modal damping x effort weight (12 scenarios)
+    damping.method: [uniform]
+    damping.ratio: [0.001, 0.002, 0.005, 0.01]
+    control.effort_weight: [1.0e-8, 3.0e-8, 1.0e-7]
+    reduction.error_bound.grid_points: [16000]  # 4000 points miss the sharp peaks at 0.1-0.2 % (the fit is refused)
+  rayleigh:                   # the Rayleigh default at the other effort weights
+    control.effort_weight: [1.0e-8, 3.0e-8]
+  error_bound:                # the truncation bounds of issue 7 (fitted is the paper case's)
+    reduction.error_bound.kind: [paper, static_corrected]
+
+scenarios:
+  impulse_344V:               # the impulse that gives the LQR with the smaller R a 344 V peak (paper Sec. 6.4)
+    loads: {impulse_match: {peak_voltage: 344.0, controller: smaller_R}}

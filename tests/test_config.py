@@ -70,14 +70,21 @@ def _walk(node, path=""):
         yield from _walk(sub, f"{path}.{key}" if path else key)
 
 
+# The scenario sections: optional, and maps of names (open by design), with a default.
+SCENARIO_SECTIONS = {"scenarios", "scenario_grids", "scenario_defaults"}
+
+
 def test_every_key_has_type_description_and_objects_are_closed():
     for path, node in _walk(schema()):
         assert "type" in node, path
         if path:
             assert node.get("description"), f"{path} has no description"
-        if node["type"] == "object":
+        if path in SCENARIO_SECTIONS:
+            assert "default" in node, f"{path} has no default"
+        elif node["type"] == "object":
             assert node.get("additionalProperties") is False, path
-            assert set(node.get("required", [])) == set(node["properties"]), path
+            optional = SCENARIO_SECTIONS if not path else set()
+            assert set(node.get("required", [])) == set(node["properties"]) - optional, path
         else:
             assert "default" in node, f"{path} has no default"
 

@@ -42,8 +42,17 @@ def paper_config() -> dict:
     return yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
 
 
+SCENARIO_SECTIONS = ("scenarios", "scenario_grids", "scenario_defaults")
+
+
 def tiny_config() -> dict:
-    return merge(paper_config(), yaml.safe_load(TINY.read_text()))
+    """The paper case merged with tiny_config.yaml, whose scenario sections replace
+    the default study's (a merge would keep its grids)."""
+    tiny = yaml.safe_load(TINY.read_text())
+    config = merge(paper_config(), tiny)
+    for key in SCENARIO_SECTIONS:
+        config[key] = tiny.get(key, {})
+    return config
 
 
 def write_config(workdir: Path, config: dict) -> None:

@@ -1,30 +1,34 @@
-# Stage `closedloop` (one job per n of control.n_values): impulse and frequency
-# responses of the reduced and full models, open loop and with the nominal and
-# robust controllers; and the claims fragment of the control stages.
+# Stage `closedloop` (one job per n of control.n_values and scope): impulse and
+# frequency responses of the reduced and full models, open loop and with the
+# nominal and robust controllers; and the claims fragment of the control stages.
+# With loads.impulse_match the impulse is read from the scope's lqr artifact
+# (impulse_input, impulse_param in modal_common.smk).
 
 
 rule closedloop:
     input:
-        modal=f"{RESULTS}/modal/modal_n{{n}}.nc",
-        nominal=f"{RESULTS}/synthesis/nominal_n{{n}}.nc",
-        robust=f"{RESULTS}/synthesis/robust_n{{n}}.nc",
+        modal="{scope}/modal/modal_n{n}.nc",
+        nominal="{scope}/synthesis/nominal_n{n}.nc",
+        robust="{scope}/synthesis/robust_n{n}.nc",
+        lqr=impulse_input,
     output:
-        f"{RESULTS}/closedloop/closedloop_n{{n}}.nc",
+        "{scope}/closedloop/closedloop_n{n}.nc",
     log:
-        f"{RESULTS}/logs/closedloop/n{{n}}.log",
+        "{scope}/logs/closedloop/n{n}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/closedloop/n{{n}}.tsv"
+        "{scope}/benchmarks/closedloop/n{n}.tsv"
     conda:
         "../envs/piezofgm.yaml"
     params:
-        t_end=config["simulation"]["t_end"],
-        dt=config["simulation"]["dt"],
-        w_min=config["simulation"]["w_min"],
-        w_max=config["simulation"]["w_max"],
-        w_points=config["simulation"]["w_points"],
-        settling_band=config["simulation"]["settling_band"],
-        impulse=config["loads"]["impulse"],
-        modes=config["reduction"]["modes"],
+        t_end=scoped(lambda c: c["simulation"]["t_end"]),
+        dt=scoped(lambda c: c["simulation"]["dt"]),
+        w_min=scoped(lambda c: c["simulation"]["w_min"]),
+        w_max=scoped(lambda c: c["simulation"]["w_max"]),
+        w_points=scoped(lambda c: c["simulation"]["w_points"]),
+        settling_band=scoped(lambda c: c["simulation"]["settling_band"]),
+        impulse=scoped(impulse_param),
+        impulse_match=scoped(lambda c: c["loads"]["impulse_match"]),
+        modes=scoped(lambda c: c["reduction"]["modes"]),
         config_paths=config_paths(
             t_end="simulation.t_end",
             dt="simulation.dt",
@@ -33,6 +37,7 @@ rule closedloop:
             w_points="simulation.w_points",
             settling_band="simulation.settling_band",
             impulse="loads.impulse",
+            impulse_match="loads.impulse_match",
             modes="reduction.modes",
         ),
         code=code_digest("closedloop.py"),
@@ -40,9 +45,10 @@ rule closedloop:
         "../scripts/closedloop.py"
 
 
-# Stage `thickness` (Fig. 5, paper Sec. 6.2): the nominal controller designed
-# again for each piezo-layer thickness of figures.fig5_thickness at
-# n = control.n_reference, and its reduced-model responses.
+# Stage `thickness` (Fig. 5, paper Sec. 6.2; paper case only): the nominal
+# controller designed again for each piezo-layer thickness of
+# figures.fig5_thickness at n = control.n_reference, and its reduced-model
+# responses.
 rule thickness:
     output:
         f"{RESULTS}/thickness/thickness_n{nstr(config['control']['n_reference'])}.nc",
@@ -53,7 +59,7 @@ rule thickness:
     conda:
         "../envs/piezofgm.yaml"
     params:
-        physics=_MODAL_PARAMS,
+        physics=modal_params(),
         thicknesses=config["figures"]["fig5_thickness"],
         n=config["control"]["n_reference"],
         synthesis={
@@ -80,24 +86,27 @@ rule thickness:
         "../scripts/thickness.py"
 
 
-_CONTROL_N = [nstr(n) for n in config["control"]["n_values"]]
-
-
 rule control_claims:
     input:
-        closedloop=expand(f"{RESULTS}/closedloop/closedloop_n{{n}}.nc", n=_CONTROL_N),
-        reduction=expand(f"{RESULTS}/reduction/reduction_n{{n}}.nc", n=_CONTROL_N),
+        closedloop=lambda wc: expand(
+            "{scope}/closedloop/closedloop_n{n}.nc",
+            scope=wc.scope,
+            n=scope_n(wc.scope),
+        ),
+        reduction=lambda wc: expand(
+            "{scope}/reduction/reduction_n{n}.nc", scope=wc.scope, n=scope_n(wc.scope)
+        ),
     output:
-        f"{RESULTS}/claims/control_claims.csv",
+        "{scope}/claims/control_claims.csv",
     log:
-        f"{RESULTS}/logs/control_claims/control_claims.log",
+        "{scope}/logs/control_claims/control_claims.log",
     benchmark:
-        f"{RESULTS}/benchmarks/control_claims/control_claims.tsv"
+        "{scope}/benchmarks/control_claims/control_claims.tsv"
     conda:
         "../envs/piezofgm.yaml"
     params:
-        thickness=config["piezo"]["thickness"],
-        max_field=config["piezo"]["max_field"],
+        thickness=scoped(lambda c: c["piezo"]["thickness"]),
+        max_field=scoped(lambda c: c["piezo"]["max_field"]),
         config_paths=config_paths(
             thickness="piezo.thickness",
             max_field="piezo.max_field",
@@ -107,5 +116,9 @@ rule control_claims:
         "../scripts/control_claims.py"
 
 
-FINAL_TARGETS.extend(expand(f"{RESULTS}/closedloop/closedloop_n{{n}}.nc", n=_CONTROL_N))
-FINAL_TARGETS.append(f"{RESULTS}/claims/control_claims.csv")
+FINAL_TARGETS.extend(
+    f"{scope}/closedloop/closedloop_n{n}.nc"
+    for scope in SCOPE_CONFIGS
+    for n in scope_n(scope)
+)
+FINAL_TARGETS.extend(f"{scope}/claims/control_claims.csv" for scope in SCOPE_CONFIGS)

@@ -3,6 +3,7 @@
 from pathlib import Path
 
 from piezofgm.io import closure
+from piezofgm.studies.scenarios import NAME_PATTERN, PAPER, scenario_configs
 
 RESULTS = "results"
 REPORT_DIR = "../report"  # relative to workflow/rules/, where captions are resolved
@@ -12,9 +13,49 @@ CONDA_ENV = "../envs/piezofgm.yaml"  # relative to workflow/rules/
 FINAL_TARGETS = []
 
 
+# Scenarios (config/README.md, "Scenarios"; piezofgm.studies.scenarios): the
+# stages a scenario runs are the paper case's rules with the wildcard {scope},
+# "results" for the paper case and "results/scenarios/<name>" for a scenario;
+# their params are functions of the job's scope config (scope_config), so that
+# an edit of one scenario's override reruns that scenario's affected jobs only.
+SCENARIO_DIR = f"{RESULTS}/scenarios"
+SCENARIOS = scenario_configs(config)  # name -> validated config, without the paper case
+SCENARIO_SCOPE = rf"{SCENARIO_DIR}/{NAME_PATTERN}"
+
+
+def scope_of(name):
+    """The directory of a scenario's artifacts: results for the paper case."""
+    return RESULTS if name == PAPER else f"{SCENARIO_DIR}/{name}"
+
+
+SCOPE_CONFIGS = {RESULTS: config, **{scope_of(n): c for n, c in SCENARIOS.items()}}
+
+
+def scope_config(wildcards):
+    """The configuration of a job's scope (the paper case or one scenario)."""
+    try:
+        return SCOPE_CONFIGS[wildcards.scope]
+    except KeyError:
+        raise ValueError(
+            f"{wildcards.scope} is not a scenario of the configuration "
+            f"(scenarios: {', '.join(SCENARIOS) or 'none'})"
+        ) from None
+
+
+def scoped(fn):
+    """A param of the job's scope config: ``scoped(lambda cfg: ...)``."""
+    return lambda wildcards: fn(scope_config(wildcards))
+
+
+def scope_n(scope):
+    """The controller n values of a scope (file-name text): its control.n_values."""
+    return [nstr(n) for n in SCOPE_CONFIGS[scope]["control"]["n_values"]]
+
+
 wildcard_constraints:
     n=r"[0-9]+(\.[0-9]+)?(e[+-]?[0-9]+)?",
     kind="nominal|robust",
+    scope=rf"{RESULTS}(/scenarios/{NAME_PATTERN})?",
 
 
 def nstr(n):

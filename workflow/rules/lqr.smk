@@ -1,40 +1,36 @@
-# Stage `lqr` (one job per n of control.n_values): LQR on the reduced modal
-# state (paper Eqs. 47-49) and LQG from the sensor voltage, with their nominal
-# impulse responses on the full-order model. Their Monte Carlo robustness and
-# margins are computed by the montecarlo and margins stages.
-
-
-# The lqr keys a design job uses: the weights R only when they are given, the
-# common settling-time target only when the weights are matched.
-_LQR_KEYS = ["selection", "Q", "q_scale", "observer"] + (
-    ["R"] if config["lqr"]["selection"] == "given" else ["common_settling_time"]
-)
+# Stage `lqr` (one job per n of control.n_values and scope): LQR on the reduced
+# modal state (paper Eqs. 47-49) and LQG from the sensor voltage, with their
+# nominal impulse responses on the full-order model. Their Monte Carlo
+# robustness and margins are computed by the montecarlo and margins stages.
+# With loads.impulse_match the stage computes the impulse (and records it).
 
 
 rule lqr:
     input:
-        modal=f"{RESULTS}/modal/modal_n{{n}}.nc",
-        robust=f"{RESULTS}/synthesis/robust_n{{n}}.nc",
+        modal="{scope}/modal/modal_n{n}.nc",
+        robust="{scope}/synthesis/robust_n{n}.nc",
     output:
-        f"{RESULTS}/lqr/lqr_n{{n}}.nc",
+        "{scope}/lqr/lqr_n{n}.nc",
     log:
-        f"{RESULTS}/logs/lqr/n{{n}}.log",
+        "{scope}/logs/lqr/n{n}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/lqr/n{{n}}.tsv"
+        "{scope}/benchmarks/lqr/n{n}.tsv"
     conda:
         "../envs/piezofgm.yaml"
     params:
-        lqr={k: config["lqr"][k] for k in _LQR_KEYS},
-        simulation={
-            k: config["simulation"][k] for k in ("t_end", "dt", "settling_band")
-        },
-        modes=config["reduction"]["modes"],
-        impulse=config["loads"]["impulse"],
+        lqr=scoped(lqr_keys),
+        simulation=scoped(
+            lambda c: {k: c["simulation"][k] for k in ("t_end", "dt", "settling_band")}
+        ),
+        modes=scoped(lambda c: c["reduction"]["modes"]),
+        impulse=scoped(impulse_param),
+        impulse_match=scoped(lambda c: c["loads"]["impulse_match"]),
         config_paths=config_paths(
             lqr="lqr",
             simulation="simulation",
             modes="reduction.modes",
             impulse="loads.impulse",
+            impulse_match="loads.impulse_match",
         ),
         code=code_digest("lqr.py"),
     script:
@@ -42,5 +38,5 @@ rule lqr:
 
 
 FINAL_TARGETS.extend(
-    f"{RESULTS}/lqr/lqr_n{nstr(n)}.nc" for n in config["control"]["n_values"]
+    f"{scope}/lqr/lqr_n{n}.nc" for scope in SCOPE_CONFIGS for n in scope_n(scope)
 )

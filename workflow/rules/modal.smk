@@ -1,33 +1,28 @@
 # Stage `modal`: the finite-element modal database, one artifact per n (with and
 # without the piezo layers: frequencies, mode shapes, influence coefficients,
 # Rayleigh damping), and the Fig. 2 sweep of the first three frequencies over n.
-# modal_n_values() (every n with a modal artifact) and modal_artifact(n) are
-# defined in modal_common.smk.
-
-
-# The values of config a modal job uses (and nothing else, so that only their
-# edits rerun it): the beam, the piezo layers, the damping, the load/output
-# positions and the number of shape samples.
-_MODAL_PARAMS = dict(
-    beam=beam_params(),
-    piezo=piezo_params(),
-    damping=damping_params(),
-    loads={k: config["loads"][k] for k in ("disturbance_position", "output_position")},
-    modal={"shape_points": config["modal"]["shape_points"]},
-)
+# modal_n_values() (every n with a modal artifact of the paper case),
+# modal_artifact(n) and modal_params(cfg) are defined in modal_common.smk. A
+# scenario has the modal artifacts of its control.n_values only.
 
 
 rule modal:
     output:
-        f"{RESULTS}/modal/modal_n{{n}}.nc",
+        "{scope}/modal/modal_n{n}.nc",
     log:
-        f"{RESULTS}/logs/modal/n{{n}}.log",
+        "{scope}/logs/modal/n{n}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/modal/n{{n}}.tsv"
+        "{scope}/benchmarks/modal/n{n}.tsv"
     conda:
         "../envs/piezofgm.yaml"
     params:
-        **_MODAL_PARAMS,
+        # the values of config a modal job uses (and nothing else, so that only
+        # their edits rerun it): modal_params in modal_common.smk
+        beam=scoped(lambda c: modal_params(c)["beam"]),
+        piezo=scoped(lambda c: modal_params(c)["piezo"]),
+        damping=scoped(lambda c: modal_params(c)["damping"]),
+        loads=scoped(lambda c: modal_params(c)["loads"]),
+        modal=scoped(lambda c: modal_params(c)["modal"]),
         config_paths=config_paths(
             beam="beam",
             piezo="piezo",
@@ -65,3 +60,6 @@ rule sweep:
 
 FINAL_TARGETS.extend(modal_artifact(n) for n in modal_n_values())
 FINAL_TARGETS.append(f"{RESULTS}/modal/sweep.nc")
+for _scope in SCOPE_CONFIGS:
+    if _scope != RESULTS:
+        FINAL_TARGETS.extend(modal_artifact(n, _scope) for n in scope_n(_scope))

@@ -1,5 +1,6 @@
-# Helper functions of the modal stages (materials, modal, sweep, table1 and
-# Figs. 1-4), kept apart from the rules. Included by materials.smk, the first of
+# Helper functions of the stage rules (the modal stages, materials, modal,
+# sweep, table1 and Figs. 1-4, and the per-scope params and inputs of the
+# control stages), kept apart from the rules. Included by materials.smk, the first of
 # those rule files, so that every later rule file can call them (for instance
 # modal_n_values(), the n values with a modal artifact).
 
@@ -41,9 +42,9 @@ def modal_n_values():
     return sorted(seen.values())
 
 
-def modal_artifact(n):
+def modal_artifact(n, scope=RESULTS):
     """Path of the modal artifact of n."""
-    return f"{RESULTS}/modal/modal_n{nstr(n)}.nc"
+    return f"{scope}/modal/modal_n{nstr(n)}.nc"
 
 
 def modal_fig_outputs(fig):
@@ -60,10 +61,10 @@ def modal_fig_targets(fig):
     return [f"{RESULTS}/figures/{fig}.{ext}" for ext in config["figures"]["formats"]]
 
 
-def beam_params():
+def beam_params(cfg=config):
     """The beam section without the keys the configured theory ignores
     (shear_correction is used by fsdt only, rotary_inertia by ebt only)."""
-    beam = dict(config["beam"])
+    beam = dict(cfg["beam"])
     if beam["theory"] != "fsdt":
         beam.pop("shear_correction")
     if beam["theory"] != "ebt":
@@ -71,10 +72,10 @@ def beam_params():
     return beam
 
 
-def piezo_params(frequencies_only=False):
+def piezo_params(cfg=config, frequencies_only=False):
     """The piezo section; for frequencies alone, without the electrical constants
     (they change the frequencies only through the optional sensor stiffening)."""
-    piezo = dict(config["piezo"])
+    piezo = dict(cfg["piezo"])
     piezo.pop("max_field")  # a reporting limit of the control claims, not physics
     if frequencies_only:
         piezo.pop("sensor_permittivity")
@@ -84,17 +85,94 @@ def piezo_params(frequencies_only=False):
     return piezo
 
 
-def damping_params():
+def damping_params(cfg=config):
     """The damping keys of the configured method."""
     from piezofgm.config import DAMPING_KEYS
 
-    d = config["damping"]
+    d = cfg["damping"]
     return {"method": d["method"], **{k: d[k] for k in DAMPING_KEYS[d["method"]]}}
 
 
-def error_bound_params():
+def error_bound_params(cfg=config):
     """reduction.error_bound without the keys its kind ignores (paper: no fit margin)."""
-    eb = dict(config["reduction"]["error_bound"])
+    eb = dict(cfg["reduction"]["error_bound"])
     if eb["kind"] == "paper":
         eb.pop("margin")
     return eb
+
+
+def modal_params(cfg=config):
+    """The values of config a modal job uses (and nothing else, so that only their
+    edits rerun it): the beam, the piezo layers, the damping, the load/output
+    positions and the number of shape samples."""
+    return dict(
+        beam=beam_params(cfg),
+        piezo=piezo_params(cfg),
+        damping=damping_params(cfg),
+        loads={k: cfg["loads"][k] for k in ("disturbance_position", "output_position")},
+        modal={"shape_points": cfg["modal"]["shape_points"]},
+    )
+
+
+def impulse_param(cfg):
+    """The impulse param of a stage simulating the impulse: loads.impulse, or None
+    with loads.impulse_match (the lqr stage computes the impulse, the closedloop
+    and montecarlo stages read it from the lqr artifact)."""
+    return cfg["loads"]["impulse"] if cfg["loads"]["impulse_match"] is None else None
+
+
+def impulse_input(wildcards):
+    """The lqr artifact a stage reads its impulse from, if loads.impulse_match is set."""
+    if scope_config(wildcards)["loads"]["impulse_match"] is None:
+        return []
+    return [f"{wildcards.scope}/lqr/lqr_n{wildcards.n}.nc"]
+
+
+def lqr_keys(cfg):
+    """The lqr keys a design job uses: the weights R only when they are given, the
+    common settling-time target only when the weights are matched."""
+    lqr = cfg["lqr"]
+    keys = ["selection", "Q", "q_scale", "observer"] + (
+        ["R"] if lqr["selection"] == "given" else ["common_settling_time"]
+    )
+    return {k: lqr[k] for k in keys}
+
+
+# The config sections a finite-element solve of a material sample uses.
+def physics_params(cfg):
+    return {
+        "beam": cfg["beam"],
+        "piezo": piezo_params(
+            cfg
+        ),  # without piezo.max_field, a limit of the claims only
+        "damping": damping_params(
+            cfg
+        ),  # the keys of the configured damping method only
+        "loads": {
+            k: v
+            for k, v in cfg["loads"].items()
+            if k not in ("impulse", "impulse_match")
+        },
+        "modal": {"shape_points": cfg["modal"]["shape_points"]},
+    }
+
+
+def tables_outputs(scope, flagged):
+    def item(path, caption):
+        return captioned_item(path, caption, "Tables") if flagged else path
+
+    return dict(
+        comparison_csv=item(
+            f"{scope}/tables/control_comparison.csv", "control_comparison"
+        ),
+        comparison_md=f"{scope}/tables/control_comparison.md",
+        comparison_caption=f"{scope}/captions/control_comparison.rst",
+        claims_csv=item(f"{scope}/tables/claims.csv", "claims"),
+        claims_md=f"{scope}/tables/claims.md",
+        claims_caption=f"{scope}/captions/claims.rst",
+    )
+
+
+def tables_input(stage):
+    """The artifacts of one stage for every n of the scope."""
+    return lambda wc: [f"{wc.scope}/{stage}/{stage}_n{n}.nc" for n in scope_n(wc.scope)]

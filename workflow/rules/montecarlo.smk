@@ -6,47 +6,45 @@
 # the margins.
 
 
-# The config sections a finite-element solve of a material sample uses.
-_PHYSICS = {
-    "beam": config["beam"],
-    "piezo": piezo_params(),  # without piezo.max_field, a limit of the claims only
-    "damping": damping_params(),  # the keys of the configured damping method only
-    "loads": config["loads"],
-    "modal": {"shape_points": config["modal"]["shape_points"]},
-}
-
-
 rule montecarlo:
     input:
-        modal=f"{RESULTS}/modal/modal_n{{n}}.nc",
-        nominal=f"{RESULTS}/synthesis/nominal_n{{n}}.nc",
-        robust=f"{RESULTS}/synthesis/robust_n{{n}}.nc",
-        lqr=f"{RESULTS}/lqr/lqr_n{{n}}.nc",
+        modal="{scope}/modal/modal_n{n}.nc",
+        nominal="{scope}/synthesis/nominal_n{n}.nc",
+        robust="{scope}/synthesis/robust_n{n}.nc",
+        lqr="{scope}/lqr/lqr_n{n}.nc",
     output:
-        f"{RESULTS}/montecarlo/montecarlo_n{{n}}.nc",
+        "{scope}/montecarlo/montecarlo_n{n}.nc",
     log:
-        f"{RESULTS}/logs/montecarlo/n{{n}}.log",
+        "{scope}/logs/montecarlo/n{n}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/montecarlo/n{{n}}.tsv"
+        "{scope}/benchmarks/montecarlo/n{n}.tsv"
     conda:
         "../envs/piezofgm.yaml"
     params:
-        montecarlo={k: v for k, v in config["montecarlo"].items() if k != "margin"},
-        simulation={
-            k: config["simulation"][k]
-            for k in ("t_end", "dt", "w_min", "w_max", "settling_band")
-        },
-        reduction={
-            "modes": config["reduction"]["modes"],
-            "uncertainty": config["reduction"]["uncertainty"],
-        },
-        impulse=config["loads"]["impulse"],
-        physics=_PHYSICS,
+        montecarlo=scoped(
+            lambda c: {k: v for k, v in c["montecarlo"].items() if k != "margin"}
+        ),
+        simulation=scoped(
+            lambda c: {
+                k: c["simulation"][k]
+                for k in ("t_end", "dt", "w_min", "w_max", "settling_band")
+            }
+        ),
+        reduction=scoped(
+            lambda c: {
+                "modes": c["reduction"]["modes"],
+                "uncertainty": c["reduction"]["uncertainty"],
+            }
+        ),
+        impulse=scoped(impulse_param),
+        impulse_match=scoped(lambda c: c["loads"]["impulse_match"]),
+        physics=scoped(physics_params),
         config_paths=config_paths(
             montecarlo="montecarlo",
             simulation="simulation",
             reduction="reduction",
             impulse="loads.impulse",
+            impulse_match="loads.impulse_match",
             physics="",
         ),
         code=code_digest("montecarlo.py"),
@@ -56,25 +54,25 @@ rule montecarlo:
 
 rule margins:
     input:
-        reduction=f"{RESULTS}/reduction/reduction_n{{n}}.nc",
-        modal=f"{RESULTS}/modal/modal_n{{n}}.nc",
-        nominal=f"{RESULTS}/synthesis/nominal_n{{n}}.nc",
-        robust=f"{RESULTS}/synthesis/robust_n{{n}}.nc",
-        lqr=f"{RESULTS}/lqr/lqr_n{{n}}.nc",
+        reduction="{scope}/reduction/reduction_n{n}.nc",
+        modal="{scope}/modal/modal_n{n}.nc",
+        nominal="{scope}/synthesis/nominal_n{n}.nc",
+        robust="{scope}/synthesis/robust_n{n}.nc",
+        lqr="{scope}/lqr/lqr_n{n}.nc",
     output:
-        f"{RESULTS}/margins/margins_n{{n}}.nc",
+        "{scope}/margins/margins_n{n}.nc",
     log:
-        f"{RESULTS}/logs/margins/n{{n}}.log",
+        "{scope}/logs/margins/n{n}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/margins/n{{n}}.tsv"
+        "{scope}/benchmarks/margins/n{n}.tsv"
     conda:
         "../envs/piezofgm.yaml"
     params:
-        margin=config["montecarlo"]["margin"],
-        seed=config["montecarlo"]["seed"],
-        modes=config["reduction"]["modes"],
-        w_min=config["simulation"]["w_min"],
-        w_max=config["simulation"]["w_max"],
+        margin=scoped(lambda c: c["montecarlo"]["margin"]),
+        seed=scoped(lambda c: c["montecarlo"]["seed"]),
+        modes=scoped(lambda c: c["reduction"]["modes"]),
+        w_min=scoped(lambda c: c["simulation"]["w_min"]),
+        w_max=scoped(lambda c: c["simulation"]["w_max"]),
         config_paths=config_paths(
             margin="montecarlo.margin",
             seed="montecarlo.seed",
@@ -89,14 +87,14 @@ rule margins:
 
 rule margins_check:
     input:
-        margins=f"{RESULTS}/margins/margins_n{{n}}.nc",
-        montecarlo=f"{RESULTS}/montecarlo/montecarlo_n{{n}}.nc",
+        margins="{scope}/margins/margins_n{n}.nc",
+        montecarlo="{scope}/montecarlo/montecarlo_n{n}.nc",
     output:
-        f"{RESULTS}/margins/check_n{{n}}.nc",
+        "{scope}/margins/check_n{n}.nc",
     log:
-        f"{RESULTS}/logs/margins_check/n{{n}}.log",
+        "{scope}/logs/margins_check/n{n}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/margins_check/n{{n}}.tsv"
+        "{scope}/benchmarks/margins_check/n{n}.tsv"
     conda:
         "../envs/piezofgm.yaml"
     params:
@@ -106,10 +104,11 @@ rule margins_check:
 
 
 FINAL_TARGETS.extend(
-    f"{RESULTS}/{stage}/{stage}_n{nstr(n)}.nc"
-    for n in config["control"]["n_values"]
+    f"{scope}/{stage}/{stage}_n{n}.nc"
+    for scope in SCOPE_CONFIGS
+    for n in scope_n(scope)
     for stage in ("montecarlo", "margins")
 )
 FINAL_TARGETS.extend(
-    f"{RESULTS}/margins/check_n{nstr(n)}.nc" for n in config["control"]["n_values"]
+    f"{scope}/margins/check_n{n}.nc" for scope in SCOPE_CONFIGS for n in scope_n(scope)
 )

@@ -1,23 +1,23 @@
-# Stage `reduction` (one job per n of control.n_values): full-order and reduced
-# modal models, the uncertain LFT model and the truncation weight e(s) of
-# reduction.error_bound.kind (fitted, paper, static_corrected).
+# Stage `reduction` (one job per n of control.n_values and scope): full-order and
+# reduced modal models, the uncertain LFT model and the truncation weight e(s)
+# of reduction.error_bound.kind (fitted, paper, static_corrected).
 
 
 rule reduction:
     input:
-        modal=f"{RESULTS}/modal/modal_n{{n}}.nc",
+        modal="{scope}/modal/modal_n{n}.nc",
     output:
-        f"{RESULTS}/reduction/reduction_n{{n}}.nc",
+        "{scope}/reduction/reduction_n{n}.nc",
     log:
-        f"{RESULTS}/logs/reduction/n{{n}}.log",
+        "{scope}/logs/reduction/n{n}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/reduction/n{{n}}.tsv"
+        "{scope}/benchmarks/reduction/n{n}.tsv"
     conda:
         "../envs/piezofgm.yaml"
     params:
-        modes=config["reduction"]["modes"],
-        uncertainty=config["reduction"]["uncertainty"],
-        error_bound=error_bound_params(),
+        modes=scoped(lambda c: c["reduction"]["modes"]),
+        uncertainty=scoped(lambda c: c["reduction"]["uncertainty"]),
+        error_bound=scoped(error_bound_params),
         config_paths=config_paths(
             modes="reduction.modes",
             uncertainty="reduction.uncertainty",
@@ -29,6 +29,7 @@ rule reduction:
 
 
 FINAL_TARGETS.extend(
-    f"{RESULTS}/reduction/reduction_n{nstr(n)}.nc"
-    for n in config["control"]["n_values"]
+    f"{scope}/reduction/reduction_n{n}.nc"
+    for scope in SCOPE_CONFIGS
+    for n in scope_n(scope)
 )

@@ -1,35 +1,38 @@
-# Stage `synthesis` (one job per n of control.n_values and kind): LMI H-infinity
-# controllers, written only after verification. nominal: reduced model (modal
-# artifact only); robust: uncertain reduced model + e(s) (reduction artifact),
-# must stabilise the full-order model. The robust-only inputs and params are
-# empty for kind = nominal, so that their edits do not rerun nominal designs.
+# Stage `synthesis` (one job per n of control.n_values, kind and scope): LMI
+# H-infinity controllers, written only after verification. nominal: reduced
+# model (modal artifact only); robust: uncertain reduced model + e(s)
+# (reduction artifact), must stabilise the full-order model. The robust-only
+# inputs and params are empty for kind = nominal, so that their edits do not
+# rerun nominal designs.
 
 
 rule synthesis:
     input:
-        modal=f"{RESULTS}/modal/modal_n{{n}}.nc",
+        modal="{scope}/modal/modal_n{n}.nc",
         reduction=lambda wc: (
-            [f"{RESULTS}/reduction/reduction_n{wc.n}.nc"]
+            [f"{wc.scope}/reduction/reduction_n{wc.n}.nc"]
             if wc.kind == "robust"
             else []
         ),
     output:
-        f"{RESULTS}/synthesis/{{kind}}_n{{n}}.nc",
+        "{scope}/synthesis/{kind}_n{n}.nc",
     log:
-        f"{RESULTS}/logs/synthesis/{{kind}}_n{{n}}.log",
+        "{scope}/logs/synthesis/{kind}_n{n}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/synthesis/{{kind}}_n{{n}}.tsv"
+        "{scope}/benchmarks/synthesis/{kind}_n{n}.tsv"
     conda:
         "../envs/piezofgm.yaml"
     params:
-        modes=config["reduction"]["modes"],
-        effort_weight=config["control"]["effort_weight"],
-        noise_weight=config["control"]["noise_weight"],
-        backoff=config["control"]["backoff"],
-        tolerance=config["control"]["tolerance"],
-        robust=lambda wc: config["control"]["robust"] if wc.kind == "robust" else {},
+        modes=scoped(lambda c: c["reduction"]["modes"]),
+        effort_weight=scoped(lambda c: c["control"]["effort_weight"]),
+        noise_weight=scoped(lambda c: c["control"]["noise_weight"]),
+        backoff=scoped(lambda c: c["control"]["backoff"]),
+        tolerance=scoped(lambda c: c["control"]["tolerance"]),
+        robust=lambda wc: (
+            scope_config(wc)["control"]["robust"] if wc.kind == "robust" else {}
+        ),
         uncertainty=lambda wc: (
-            config["reduction"]["uncertainty"] if wc.kind == "robust" else {}
+            scope_config(wc)["reduction"]["uncertainty"] if wc.kind == "robust" else {}
         ),
         config_paths=config_paths(
             modes="reduction.modes",
@@ -46,7 +49,8 @@ rule synthesis:
 
 
 FINAL_TARGETS.extend(
-    f"{RESULTS}/synthesis/{kind}_n{nstr(n)}.nc"
-    for n in config["control"]["n_values"]
+    f"{scope}/synthesis/{kind}_n{n}.nc"
+    for scope in SCOPE_CONFIGS
+    for n in scope_n(scope)
     for kind in ("nominal", "robust")
 )

@@ -12,8 +12,8 @@ def main(snakemake):
     params = pipeline_io.params_dict(snakemake)
     n = float(snakemake.wildcards.n)
     controllers = {kind: xr.load_dataset(getattr(snakemake.input, kind)) for kind in ("nominal", "robust")}
-    ds = closed_loop_responses(xr.load_dataset(snakemake.input.modal), controllers,
-                               **pipeline_io.study_kwargs(params))
+    kwargs = {**pipeline_io.study_kwargs(params, "impulse_match"), "impulse": pipeline_io.stage_impulse(snakemake, params)}
+    ds = closed_loop_responses(xr.load_dataset(snakemake.input.modal), controllers, **kwargs)
     artifacts.write_netcdf(ds, snakemake.output[0], config=params,
                            title=f"Open- and closed-loop responses, n = {n:g}", source="closedloop")
 

@@ -20,7 +20,7 @@ def main(snakemake):
     for kind in CONTROLLER_KINDS:
         controllers[kind] = statespace_from_dataset(xr.load_dataset(snakemake.input[kind]), Synthesis.CONTROLLER)
     controllers.update(controllers_from_dataset(xr.load_dataset(snakemake.input.lqr)))
-    ds = monte_carlo(modal, controllers, params, log=log)
+    ds = monte_carlo(modal, controllers, {**params, "impulse": pipeline_io.stage_impulse(snakemake, params)}, log=log)
     artifacts.write_netcdf(ds, snakemake.output[0], config=params,
                            title=f"Monte Carlo robustness of the closed loops, n = {modal.n:g}", source="montecarlo")
 

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import logging
 
+import xarray as xr
+
 from piezofgm.io.artifacts import NON_STUDY_PARAMS, jsonable
 from piezofgm.io.logs import stage_logger
 
@@ -20,6 +22,17 @@ def params_dict(snakemake) -> dict:
 def study_kwargs(params: dict, *drop: str) -> dict:
     """The params a study function takes: all but the code digest, the config paths and ``drop``."""
     return {k: v for k, v in params.items() if k not in NON_STUDY_PARAMS and k not in drop}
+
+
+def stage_impulse(snakemake, params: dict) -> float:
+    """The impulse a stage simulates: ``loads.impulse``, or, with ``loads.impulse_match``, the one the
+    scope's lqr stage computed (its artifact is then the job's ``lqr`` input)."""
+    if params.get("impulse_match") is None:
+        return params["impulse"]
+    from piezofgm.studies.lqr import recorded_impulse
+
+    lqr = snakemake.input.lqr
+    return recorded_impulse(xr.load_dataset(lqr if isinstance(lqr, str) else lqr[0]))
 
 
 def get_logger(snakemake) -> logging.Logger:

@@ -18,6 +18,7 @@ type: object
 additionalProperties: false
 required: [beam, piezo, damping, loads, modal, table1, sweep, simulation, reduction,
            control, montecarlo, lqr, figures]
+# scenarios, scenario_grids and scenario_defaults (at the end) are optional.
 
 $defs:
   n_index:
@@ -232,7 +233,7 @@ properties:
     type: object
     description: Disturbance force, performance output and impulse.
     additionalProperties: false
-    required: [disturbance_position, output_position, impulse]
+    required: [disturbance_position, output_position, impulse, impulse_match]
     properties:
       disturbance_position:
         type: number
@@ -250,6 +251,30 @@ properties:
         $ref: "#/$defs/positive"
         description: Impulse of f(t) in time-domain simulations (N s); the paper gives none, a unit impulse is the default.
         default: 1.0
+      impulse_match:
+        type: [object, "null"]
+        additionalProperties: false
+        required: [peak_voltage, controller]
+        description: >-
+          null: the impulse is loads.impulse. Otherwise the impulse is computed by the lqr stage so
+          that the peak actuator voltage of one LQR design on the full-order model equals
+          peak_voltage (the loop is linear: impulse = peak_voltage / the design's peak voltage per
+          unit impulse); the closedloop and montecarlo stages read it from the lqr artifact, which
+          records it, and loads.impulse is not used.
+        default: null
+        properties:
+          peak_voltage:
+            $ref: "#/$defs/positive"
+            description: Target peak |V| (V) of that LQR design (the paper's LQR with the small R, Sec. 6.4, reaches 344 V).
+            default: 344.0
+          controller:
+            type: string
+            enum: [smaller_R, R_settling, R_voltage, R_common]
+            description: >-
+              The LQR design whose peak voltage is matched: smaller_R, the smaller weight of the
+              pair of Figs. 11-12 (selection matched: R_settling and R_voltage; given: the first
+              two of lqr.R), or a matched weight by name (lqr.selection matched).
+            default: smaller_R
 
   modal:
     type: object
@@ -662,3 +687,50 @@ properties:
         minLength: 1
         description: Matplotlib style name applied to every figure.
         default: default
+
+  scenarios:
+    type: object
+    description: >-
+      Named scenarios: name -> a nested partial configuration (the shape of this file) of
+      overrides of the paper case; each scenario's artifacts are built under
+      results/scenarios/<name>/ by the same rules (piezofgm.studies.scenarios). A name is made
+      of letters, digits and _ . = + - (not "paper", the paper case itself). Each scenario is
+      validated like the main configuration; an error names the scenario and the key.
+    propertyNames: {pattern: "^[A-Za-z0-9_.=+-]+$"}
+    additionalProperties: {type: object}
+    default:
+      impulse_344V:
+        loads: {impulse_match: {peak_voltage: 344.0, controller: smaller_R}}
+
+  scenario_grids:
+    type: object
+    description: >-
+      Grids of scenarios: grid -> {dotted.key: [values]}, expanded into the product of the
+      values; a point is named <grid>_<dotted.key>=<value> for every key with more than one
+      value (numbers as format(v, "g")), so the name says its values. An empty grid (no keys,
+      or a key without values) is refused, and so are two scenarios of one name.
+    propertyNames: {pattern: "^[A-Za-z0-9_.=+-]+$"}
+    additionalProperties:
+      type: object
+      additionalProperties:
+        type: array
+        items: {type: [number, string, boolean]}
+    default:
+      uniform:
+        damping.method: [uniform]
+        damping.ratio: [0.001, 0.002, 0.005, 0.01]
+        control.effort_weight: [1.0e-8, 3.0e-8, 1.0e-7]
+        reduction.error_bound.grid_points: [16000]
+      rayleigh:
+        control.effort_weight: [1.0e-8, 3.0e-8]
+      error_bound:
+        reduction.error_bound.kind: [paper, static_corrected]
+
+  scenario_defaults:
+    type: object
+    description: >-
+      A nested partial configuration applied under every scenario's own overrides (not to the
+      paper case), to keep scenarios cheap: by default each scenario designs controllers at
+      control.n_reference only, with fewer Monte Carlo samples than the paper case.
+    default:
+      control: {n_values: [2.0]}

@@ -138,6 +138,11 @@ def _ranges_and_stages(config: Mapping) -> Problems:
     elif sim["t_end"] / sim["dt"] > 1e6:
         out.append(("simulation.dt", f"gives {sim['t_end'] / sim['dt']:.3g} time steps "
                                      "(t_end / dt); at most 1e6 are allowed"))
+    match = config["loads"]["impulse_match"]
+    if match is not None and match["controller"] != "smaller_R" and config["lqr"]["selection"] != "matched":
+        out.append(("loads.impulse_match.controller",
+                    f"names the matched weight {match['controller']} but lqr.selection is "
+                    f"{config['lqr']['selection']}; use smaller_R or lqr.selection: matched"))
     if not config["piezo"]["enabled"]:
         out.append(("piezo.enabled", "must be true: the control stages (control.n_values) "
                                      "need the actuator and sensor layers"))
@@ -172,7 +177,10 @@ def check_pipeline_config(config: Mapping) -> dict:
     """Validate a complete configuration for a run of the workflow.
 
     The schema first (:func:`piezofgm.config.validate_config`), then, if the
-    values are valid, the cross-key rules of :func:`pipeline_problems`.
+    values are valid, the cross-key rules of :func:`pipeline_problems`, then
+    every scenario (:func:`piezofgm.studies.scenarios.scenario_configs`: an
+    empty grid, two scenarios of one name, an unknown key or a bad value in
+    an override are refused naming the scenario and the key).
 
     Parameters
     ----------
@@ -200,6 +208,9 @@ def check_pipeline_config(config: Mapping) -> dict:
     ...
     piezofgm.config.ConfigError: control.n_reference must be one of control.n_values [2, 3, 5, 50, 300] (the reference figures need a controller for it), got 7
     """
+    from piezofgm.studies.scenarios import scenario_configs
+
     valid = validate_config(config)
     raise_problems(pipeline_problems(valid))
+    scenario_configs(valid)
     return valid

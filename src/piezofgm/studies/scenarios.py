@@ -1,0 +1,273 @@
+"""Scenarios: named readings of the assumptions the paper leaves unsaid.
+
+A configuration may carry three sections besides the paper case's keys:
+
+``scenarios``
+    ``name -> overrides``: a nested partial configuration (the shape of
+    ``config/config.yaml``) changing any keys of the paper case.
+``scenario_grids``
+    ``grid -> {dotted.key: [values, ...]}``: the product of the values,
+    one scenario per point. A point's name is the grid's name followed by
+    ``_<dotted.key>=<value>`` for every key with more than one value, in the
+    order given (``uniform_damping.ratio=0.002_control.effort_weight=3e-08``);
+    keys with one value are the same in every point, and the grid's name
+    says them. Numbers are written as ``format(v, "g")``, booleans as
+    ``true``/``false``.
+``scenario_defaults``
+    A nested partial configuration applied under every scenario's own
+    overrides (to keep scenarios cheap, e.g. ``control.n_values: [2.0]``).
+
+The paper case is the scenario ``paper`` with no overrides; its artifacts
+stay under ``results/``, a scenario's under ``results/scenarios/<name>/``.
+A scenario's configuration is the paper case with ``scenario_defaults`` and
+then its overrides merged on top (:func:`piezofgm.config.merge_config`);
+it is validated like the main configuration, and every error names the
+scenario and the key.
+"""
+
+from __future__ import annotations
+
+import itertools
+import re
+from typing import Any, Mapping
+
+from piezofgm.config import ConfigError, merge_config, raise_problems, validate_config
+
+__all__ = ["PAPER", "SCENARIO_KEYS", "NAME_PATTERN", "expand_scenarios", "scenario_config",
+           "scenario_configs", "flatten", "nest"]
+
+#: Name of the paper case among the scenarios.
+PAPER = "paper"
+#: The configuration sections that define scenarios (not keys of a scenario).
+SCENARIO_KEYS = ("scenarios", "scenario_grids", "scenario_defaults")
+#: Characters of a scenario name (it is a directory name and a wildcard value).
+NAME_PATTERN = r"[A-Za-z0-9_.=+-]+"
+
+#: Stages that do not run per scenario: their keys' cross-key rules are not checked there.
+_PAPER_ONLY_SECTIONS = ("figures", "table1", "sweep")
+
+
+def flatten(tree: Mapping, prefix: str = "") -> dict[str, Any]:
+    """A nested mapping as ``{dotted.key: value}`` (lists and scalars are leaves).
+
+    Examples
+    --------
+    >>> flatten({"damping": {"method": "uniform", "ratio": 0.002}, "control": {}})
+    {'damping.method': 'uniform', 'damping.ratio': 0.002}
+    """
+    out: dict[str, Any] = {}
+    for k, v in tree.items():
+        path = f"{prefix}{k}"
+        if isinstance(v, Mapping):
+            out.update(flatten(v, path + "."))
+        else:
+            out[path] = v
+    return out
+
+
+def nest(flat: Mapping[str, Any]) -> dict:
+    """``{dotted.key: value}`` as a nested mapping (the inverse of :func:`flatten`).
+
+    Examples
+    --------
+    >>> nest({"damping.method": "uniform", "damping.ratio": 0.002})
+    {'damping': {'method': 'uniform', 'ratio': 0.002}}
+    """
+    out: dict = {}
+    for path, value in flat.items():
+        node = value
+        for key in reversed(path.split(".")):
+            node = {key: node}
+        out = merge_config(out, node)
+    return out
+
+
+def _value_text(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return format(value, "g")
+    return str(value)
+
+
+def _grid_points(grid: str, keys: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """The named points of one grid (``scenario_grids.<grid>``)."""
+    where = f"scenario_grids.{grid}"
+    if not isinstance(keys, Mapping) or not keys:
+        raise ConfigError(where, "is an empty grid: give at least one dotted key with a list of values")
+    for key, values in keys.items():
+        if not isinstance(values, list) or not values:
+            raise ConfigError(f"{where}.{key}", f"must be a non-empty list of values, got {values!r}")
+        if any(isinstance(v, (Mapping, list)) for v in values):
+            raise ConfigError(f"{where}.{key}", f"values must be numbers, strings or booleans, got {values!r}")
+        if len({_value_text(v) for v in values}) != len(values):
+            raise ConfigError(f"{where}.{key}", f"has repeated values {values!r} (two points of one name)")
+    points = {}
+    for combo in itertools.product(*keys.values()):
+        point = dict(zip(keys, combo))
+        name = grid + "".join(f"_{k}={_value_text(v)}" for k, v in point.items() if len(keys[k]) > 1)
+        points[name] = point
+    return points
+
+
+def _check_name(name: str, where: str) -> None:
+    if not isinstance(name, str) or not re.fullmatch(NAME_PATTERN, name):
+        raise ConfigError(where, f"gives the scenario name {name!r}: a name is made of letters, digits "
+                                 "and _ . = + - only (it names a directory)")
+    if name == PAPER:
+        raise ConfigError(where, f"gives the scenario name {PAPER!r}, which is the paper case "
+                                 "(results/, no overrides): two scenarios of one name")
+
+
+def expand_scenarios(config: Mapping) -> dict[str, dict[str, Any]]:
+    """Every scenario of a configuration with its overrides.
+
+    Parameters
+    ----------
+    config : mapping
+        A configuration, possibly with ``scenarios``, ``scenario_grids`` and
+        ``scenario_defaults`` (missing sections are empty).
+
+    Returns
+    -------
+    dict
+        ``name -> {dotted.key: value}``: ``paper`` first with ``{}``, then the
+        named scenarios in their order, then the points of every grid. Each
+        scenario's overrides are ``scenario_defaults`` with its own on top.
+
+    Raises
+    ------
+    piezofgm.config.ConfigError
+        For an empty grid (no keys, or a key without values), a name that
+        is not a file name or is ``paper``, or two scenarios of one name
+        (a named scenario and a grid point, or two grids' points); the
+        message names the section and the scenario. The overrides
+        themselves are checked by :func:`scenario_config`.
+
+    Examples
+    --------
+    >>> cfg = {"scenario_defaults": {"control": {"n_values": [2.0]}},
+    ...        "scenario_grids": {"uniform": {"damping.method": ["uniform"],
+    ...                                       "damping.ratio": [0.001, 0.01]}}}
+    >>> for name, over in expand_scenarios(cfg).items():
+    ...     print(name, over)
+    paper {}
+    uniform_damping.ratio=0.001 {'control.n_values': [2.0], 'damping.method': 'uniform', 'damping.ratio': 0.001}
+    uniform_damping.ratio=0.01 {'control.n_values': [2.0], 'damping.method': 'uniform', 'damping.ratio': 0.01}
+    """
+    named = config.get("scenarios") or {}
+    grids = config.get("scenario_grids") or {}
+    defaults = flatten(config.get("scenario_defaults") or {})
+    out: dict[str, dict[str, Any]] = {PAPER: {}}
+    origin: dict[str, str] = {}
+    for name, over in named.items():
+        _check_name(name, f"scenarios.{name}")
+        if not isinstance(over, Mapping):
+            raise ConfigError(f"scenarios.{name}", f"must be a mapping of overrides, got {over!r}")
+        out[name] = {**defaults, **flatten(over)}
+        origin[name] = f"scenarios.{name}"
+    for grid, keys in grids.items():
+        for name, point in _grid_points(grid, keys).items():
+            _check_name(name, f"scenario_grids.{grid}")
+            if name in out:
+                raise ConfigError(f"scenario_grids.{grid}", f"gives the scenario {name!r}, also given by "
+                                                            f"{origin[name]}: two scenarios of one name")
+            out[name] = {**defaults, **point}
+            origin[name] = f"scenario_grids.{grid}"
+    return out
+
+
+def _base(config: Mapping) -> dict:
+    return {k: v for k, v in config.items() if k not in SCENARIO_KEYS}
+
+
+def _scenario_problems(cfg: Mapping) -> list[tuple[str, str]]:
+    """The pipeline's cross-key rules for the stages a scenario runs (no figures, Table 1 or sweep;
+    its modal artifacts are those of its control.n_values)."""
+    from piezofgm.studies.checks import pipeline_problems
+
+    probe = merge_config(cfg, {"modal": {"n_values": list(cfg["control"]["n_values"])}})
+    return [(p, m) for p, m in pipeline_problems(probe)
+            if p.split(".")[0] not in _PAPER_ONLY_SECTIONS]
+
+
+def _resolved(base: Mapping, name: str, overrides: Mapping[str, Any]) -> dict:
+    where = f"scenario {name!r}"
+    nested = nest(overrides)
+    inner = sorted(set(nested) & set(SCENARIO_KEYS))
+    if inner:
+        raise ConfigError(f"{where}:", f"{inner[0]} cannot be set inside a scenario")
+    try:
+        cfg = validate_config(merge_config(base, nested))
+        raise_problems(_scenario_problems(cfg))
+    except ConfigError as err:
+        raise ConfigError(f"{where}:", err.problems[0], [f"{where}: {p}" for p in err.problems[1:]]) from None
+    return cfg
+
+
+def scenario_config(config: Mapping, name: str) -> dict:
+    """The validated configuration of one scenario.
+
+    Parameters
+    ----------
+    config : mapping
+        A complete configuration (every key of ``config/config.yaml``) with
+        its scenario sections.
+    name : str
+        A scenario of :func:`expand_scenarios`, or ``paper``.
+
+    Returns
+    -------
+    dict
+        The paper case with the scenario's overrides (``scenario_defaults``
+        included), validated against the schema and the cross-key rules of
+        the stages a scenario runs, without the scenario sections. For
+        ``paper``: the paper case itself.
+
+    Raises
+    ------
+    piezofgm.config.ConfigError
+        If the scenario is unknown, or an override is an unknown key or an
+        invalid value; the message names the scenario and the key.
+
+    Examples
+    --------
+    >>> from piezofgm.config import default_config
+    >>> cfg = {**default_config(), "scenario_grids": {},
+    ...        "scenarios": {"low": {"damping": {"method": "uniform", "ratio": 0.002}}}}
+    >>> scenario_config(cfg, "low")["damping"]["ratio"]
+    0.002
+    >>> cfg["scenarios"]["low"]["damping"]["ratoi"] = 0.1
+    >>> scenario_config(cfg, "low")
+    Traceback (most recent call last):
+    ...
+    piezofgm.config.ConfigError: scenario 'low': damping.ratoi is not a known key (did you mean 'ratio'?); damping accepts: a, b, method, modes, ratio, ratios
+    """
+    scenarios = expand_scenarios(config)
+    if name not in scenarios:
+        raise ConfigError("scenarios", f"has no scenario {name!r}; known: {', '.join(scenarios)}")
+    base = _base(config)
+    if name == PAPER:
+        return validate_config(base)
+    return _resolved(base, name, scenarios[name])
+
+
+def scenario_configs(config: Mapping) -> dict[str, dict]:
+    """Every scenario's validated configuration (``paper`` excluded), in the order of :func:`expand_scenarios`.
+
+    Raises
+    ------
+    piezofgm.config.ConfigError
+        At the first bad scenario, naming it and the key.
+
+    Examples
+    --------
+    >>> from piezofgm.config import default_config
+    >>> cfg = {**default_config(), "scenarios": {},
+    ...        "scenario_grids": {"w": {"control.effort_weight": [1e-8, 3e-8]}}}
+    >>> list(scenario_configs(cfg))
+    ['w_control.effort_weight=1e-08', 'w_control.effort_weight=3e-08']
+    """
+    base = _base(config)
+    return {name: _resolved(base, name, over)
+            for name, over in expand_scenarios(config).items() if name != PAPER}

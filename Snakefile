@@ -13,6 +13,10 @@ min_version("9.0")
 
 # Figure jobs draw off-screen; the library leaves the backend to its user.
 os.environ.setdefault("MPLBACKEND", "Agg")
+# Every job is one process on one core (--cores counts jobs): BLAS threads
+# would only compete for the cores on the small matrices of the stages.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 
 CONFIG_FILE = "config/config.yaml"
@@ -60,6 +64,7 @@ include: "workflow/rules/montecarlo.smk"
 include: "workflow/rules/lqr.smk"
 include: "workflow/rules/figures_robustness.smk"
 include: "workflow/rules/tables.smk"
+include: "workflow/rules/assumptions.smk"
 
 
 rule all:

@@ -45,37 +45,26 @@ rule closedloop:
         "../scripts/closedloop.py"
 
 
-# Stage `thickness` (Fig. 5, paper Sec. 6.2; paper case only): the nominal
-# controller designed again for each piezo-layer thickness of
-# figures.fig5_thickness at n = control.n_reference, and its reduced-model
-# responses.
+# Stage `thickness` (Fig. 5, paper Sec. 6.2): the nominal controller designed
+# again for each piezo-layer thickness of figures.fig5_thickness at
+# n = control.n_reference, and its reduced-model responses. The paper case's
+# is a final target; a scenario's is built only when asked for (the Fig. 5 of
+# the best scenario, workflow/rules/assumptions.smk).
 rule thickness:
     output:
-        f"{RESULTS}/thickness/thickness_n{nstr(config['control']['n_reference'])}.nc",
+        "{scope}/thickness/thickness_n{n}.nc",
     log:
-        f"{RESULTS}/logs/thickness/thickness.log",
+        "{scope}/logs/thickness/thickness_n{n}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/thickness/thickness.tsv"
+        "{scope}/benchmarks/thickness/thickness_n{n}.tsv"
     conda:
         "../envs/piezofgm.yaml"
     params:
-        physics=modal_params(),
-        thicknesses=config["figures"]["fig5_thickness"],
-        n=config["control"]["n_reference"],
-        synthesis={
-            "modes": config["reduction"]["modes"],
-            **{
-                k: config["control"][k]
-                for k in ("effort_weight", "noise_weight", "backoff", "tolerance")
-            },
-        },
-        responses={
-            **{
-                k: config["simulation"][k]
-                for k in ("t_end", "dt", "w_min", "w_max", "w_points", "settling_band")
-            },
-            "impulse": config["loads"]["impulse"],
-        },
+        physics=scoped(modal_params),
+        thicknesses=scoped(lambda c: c["figures"]["fig5_thickness"]),
+        n=scoped(lambda c: c["control"]["n_reference"]),
+        synthesis=scoped(thickness_synthesis_params),
+        responses=scoped(thickness_response_params),
         config_paths=config_paths(
             physics="",
             thicknesses="figures.fig5_thickness",

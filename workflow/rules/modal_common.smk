@@ -114,6 +114,21 @@ def modal_params(cfg=config):
     )
 
 
+def thickness_synthesis_params(cfg):
+    """The nominal design options of the thickness stage."""
+    keys = ("effort_weight", "noise_weight", "backoff", "tolerance")
+    return {"modes": cfg["reduction"]["modes"], **{k: cfg["control"][k] for k in keys}}
+
+
+def thickness_response_params(cfg):
+    """The response options of the thickness stage (its impulse is loads.impulse)."""
+    keys = ("t_end", "dt", "w_min", "w_max", "w_points", "settling_band")
+    return {
+        **{k: cfg["simulation"][k] for k in keys},
+        "impulse": cfg["loads"]["impulse"],
+    }
+
+
 def impulse_param(cfg):
     """The impulse param of a stage simulating the impulse: loads.impulse, or None
     with loads.impulse_match (the lqr stage computes the impulse, the closedloop

@@ -1,7 +1,8 @@
 """Figures of the reproduction.
 
 One module per group of figures: :mod:`.modal` (Figs. 1-4), :mod:`.control`
-(Figs. 5-9), :mod:`.robustness` (Figs. 8, 10-12). Each function takes arrays
+(Figs. 5-9), :mod:`.robustness` (Figs. 8, 10-12), :mod:`.assumptions` (the
+assumption map and the stability boundary). Each function takes arrays
 (never file paths) and returns a :class:`matplotlib.figure.Figure`; the
 workflow scripts save it.
 

@@ -26,6 +26,8 @@ figures_robustness  Figs. 8, 10-12 (Monte Carlo envelopes, voltages, robust vs L
 captions            the values a figure's or table's caption quotes, from its artifacts
 checks              the pipeline-only configuration rules (the control stages need the layers)
 summary             a summary of a finished run
+assumptions         the assumption map (the claims of every scenario) and the best scenario
+stability           the damping of the higher modes below which a controller loses stability
 
 The entry points are imported lazily (``from piezofgm.studies import
 modal_database``), so importing one stage module does not load the others.
@@ -57,6 +59,8 @@ _LAZY = {
     "control_figure": "figures_control",
     "robustness_figure": "figures_robustness",
     "caption_values": "captions",
+    "assumption_map": "assumptions",
+    "stability_boundary": "stability",
 }
 
 __all__ = sorted(_LAZY)

@@ -9,9 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from piezofgm.beam.modal import ModalData
-from piezofgm.models import metrics
 from piezofgm.robustness import montecarlo as mc
-from piezofgm.models.hinfnorm import hinf_norm
 from piezofgm.models.statespace import closed_loop, modal_state_space
 
 
@@ -76,53 +74,85 @@ def test_state_feedback_batch():
     np.testing.assert_allclose(C[0, 1], -kf)
 
 
-def test_evaluate_against_closed_forms():
-    # uncontrolled single modes: y = I b c exp(-z w t) sin(wd t) / wd
-    w = np.array([2.0, 3.0, 5.0])
-    z = np.array([0.05, 0.02, 0.1])
-    modal = ModalData(w[:, None], z[:, None], np.zeros((3, 1)), np.full((3, 1), 0.5),
-                      np.full((3, 1), 2.0), np.zeros((3, 1)))
-    A, B, C = mc.state_feedback_closed_loop_batch(modal, np.zeros(2))
-    t = np.arange(4001) * 0.01
-    res = mc.evaluate_closed_loops(A, B, C, t, impulse=3.0, band=0.02, w=np.logspace(-1, 2, 300), chunk=2)
+def one_mode_batch(w, z, b=0.5, c=2.0):
+    """Uncontrolled single modes ``eta'' + 2 z w eta' + w^2 eta = b f``, ``y = c eta``, one per sample."""
+    w, z = np.asarray(w, dtype=float), np.asarray(z, dtype=float)
+    S = w.size
+    return ModalData(w[:, None], z[:, None], np.zeros((S, 1)), np.full((S, 1), b), np.full((S, 1), c),
+                     np.zeros((S, 1)))
+
+
+def one_mode_impulse(w, z, t, magnitude, b=0.5, c=2.0):
+    """Closed form: ``y = I b c exp(-z w t) sin(w_d t) / w_d`` (underdamped), one row per mode."""
+    w, z = np.asarray(w, dtype=float)[:, None], np.asarray(z, dtype=float)[:, None]
     wd = w * np.sqrt(1 - z**2)
-    y = 3.0 * 0.5 * 2.0 * np.exp(-(z * w)[:, None] * t) * np.sin(wd[:, None] * t) / wd[:, None]
-    assert res.stable.all()
-    np.testing.assert_allclose(res.peak_y, metrics.peak(y), rtol=1e-10)
-    np.testing.assert_allclose(res.settling_time, metrics.settling_time(t, y, 0.02), atol=1e-12)
-    np.testing.assert_allclose(res.rms_y, metrics.rms(t, y), rtol=1e-9)
-    np.testing.assert_allclose(res.peak_V, 0.0, atol=0)
-    hinf = 0.5 * 2.0 / (2 * z * w**2 * np.sqrt(1 - z**2))  # resonance peak of b c / (s^2 + 2 z w s + w^2)
-    np.testing.assert_allclose(res.hinf, hinf, rtol=1e-6)
-    np.testing.assert_allclose(res.envelope_y[0], y.min(axis=0), atol=1e-6 * np.abs(y).max())
-    np.testing.assert_allclose(res.envelope_y[1], y.max(axis=0), atol=1e-6 * np.abs(y).max())
+    return magnitude * b * c * np.exp(-z * w * t) * np.sin(wd * t) / wd
+
+
+def test_envelope_of_one_mode_plants_is_their_closed_form_impulse_response():
+    w, z = np.array([2.0, 3.0, 5.0]), np.array([0.05, 0.02, 0.1])
+    t = np.arange(4001) * 0.01
+    y = one_mode_impulse(w, z, t, 3.0)
+    scale = np.abs(y).max()
+    for s in range(3):  # one plant: min = max = its response
+        A, B, C = mc.state_feedback_closed_loop_batch(one_mode_batch(w[s:s + 1], z[s:s + 1]), np.zeros(2))
+        res = mc.evaluate_closed_loops(A, B, C[:, :1], t, impulse=3.0)
+        assert res.stable.all() and res.abscissa[0] == pytest.approx(-z[s] * w[s], rel=1e-12)
+        np.testing.assert_allclose(res.envelope[0, 0], y[s], rtol=0, atol=1e-10 * scale)
+        np.testing.assert_allclose(res.envelope[0, 1], y[s], rtol=0, atol=1e-10 * scale)
+    # the batch in chunks of two: min and max over the three responses at each time
+    A, B, C = mc.state_feedback_closed_loop_batch(one_mode_batch(w, z), np.zeros(2))
+    res = mc.evaluate_closed_loops(A, B, C, t, impulse=3.0, chunk=2)
+    assert res.envelope.shape == (2, 2, t.size)
+    np.testing.assert_allclose(res.envelope[0, 0], y.min(axis=0), rtol=0, atol=1e-10 * scale)
+    np.testing.assert_allclose(res.envelope[0, 1], y.max(axis=0), rtol=0, atol=1e-10 * scale)
+    np.testing.assert_array_equal(res.envelope[1], 0.0)  # the voltage row: V = 0 in open loop
+    assert mc.evaluate_closed_loops(A, B, C[:, :1]).envelope is None  # stability only
 
 
 def test_unstable_samples_are_flagged_and_excluded():
-    base = hand_modal(2)
-    # destabilise sample 1 with positive rate feedback on mode 1
-    A, B, C = mc.state_feedback_closed_loop_batch(base.tile(3), np.zeros(4))
-    A[1, 1, 1] = +0.5
+    w, z = np.array([2.0, 3.0, 2.5]), np.array([0.05, 0.02, 0.04])
+    A, B, C = mc.state_feedback_closed_loop_batch(one_mode_batch(w, z), np.zeros(2))
+    A[1, 1, 1] = +0.5  # negative damping: sample 1 grows as exp(0.25 t)
     t = np.arange(2001) * 0.01
-    res = mc.evaluate_closed_loops(A, B, C, t, impulse=1.0, band=0.02, w=np.logspace(-1, 2, 50))
-    assert list(res.stable) == [True, False, True]
-    assert np.isnan(res.peak_y[1]) and np.isinf(res.hinf[1])
-    assert np.all(np.isfinite(res.envelope_y)) and res.envelope_y[1].max() < 1.0
+    res = mc.evaluate_closed_loops(A, B, C[:, :1], t, impulse=1.0)
+    assert list(res.stable) == [True, False, True] and res.stable_fraction == pytest.approx(2 / 3)
+    y = one_mode_impulse(w[[0, 2]], z[[0, 2]], t, 1.0)
+    np.testing.assert_allclose(res.envelope[0, 1], y.max(axis=0), rtol=0, atol=1e-10 * np.abs(y).max())
+    none = mc.evaluate_closed_loops(A[1:2], B[1:2], C[1:2, :1], t)
+    assert not none.stable.any() and np.all(np.isnan(none.envelope))
 
 
-def test_exact_norm_callable_agrees_with_grid():
-    base = hand_modal(3)
-    rng = np.random.default_rng(4)
-    dw, dz = mc.sample_modal_deltas(rng, 6, 2)
-    A, B, C = mc.closed_loop_batch(mc.perturb_modes(base, dw, dz, 0.01, 0.01), controller())
-    t = np.arange(501) * 0.02
-    grid = mc.evaluate_closed_loops(A, B, C, t, impulse=1.0, band=0.02, w=np.logspace(-1, 3, 400))
-    exact = mc.evaluate_closed_loops(A, B, C, t, impulse=1.0, band=0.02, w=np.logspace(-1, 3, 400),
-                                     hinf=lambda s: hinf_norm(s, rtol=1e-10)[0])
-    assert "exact" in exact.hinf_method and "grid" in grid.hinf_method
-    np.testing.assert_allclose(grid.hinf, exact.hinf, rtol=1e-5)
-    # the grid estimate is a lower bound; the level-set value is within 2e-10 of the norm
-    assert np.all(grid.hinf <= exact.hinf * (1 + 1e-8))
+def _boundary_samples(S=40):
+    """Perturbed 3-mode models whose loops with a scaled controller straddle the stability boundary."""
+    rng = np.random.default_rng(3)
+    dw, dz = mc.sample_modal_deltas(rng, S, 3)
+    return mc.perturb_modes(hand_modal(3), dw, dz, 0.3, 0.9)
+
+
+def test_batched_stable_fractions_agree_with_python_control_poles():
+    batch = _boundary_samples()
+    K = controller() * 30.0  # output feedback V = K v_s, positive feedback
+    gain = np.array([0.0, 100.0, 0.0, 0.0])  # state feedback V = -k x: with b_1 < 0, negative damping on mode 1
+    for ctrl in (K, gain):
+        A, B, C = mc.close_loops(batch, ctrl)
+        res = mc.evaluate_closed_loops(A, B, C[:, :1])
+        ref = []
+        for s in range(batch.batch_size):
+            G = modal_state_space(batch.sample(s))
+            if isinstance(ctrl, control.StateSpace):
+                loop = control.feedback(G[1, 0], ctrl, sign=+1)  # V -> v_s closed by V = K v_s
+            else:
+                Gx = control.ss(G.A, G.B[:, :1], np.eye(G.nstates), 0)  # V -> x
+                k_full = np.zeros((1, G.nstates))
+                k_full[0, :ctrl.size] = ctrl  # the gain acts on the first modes' states
+                loop = control.feedback(Gx, k_full, sign=-1)
+            ref.append(loop.poles().real.max())
+        ref = np.array(ref)
+        assert 0 < np.count_nonzero(ref < 0) < ref.size  # the samples straddle the boundary
+        np.testing.assert_array_equal(res.stable, ref < 0)
+        np.testing.assert_allclose(res.abscissa, ref, rtol=1e-8, atol=1e-10)
+        assert res.stable_fraction == np.mean(ref < 0)
 
 
 @given(seed=st.integers(0, 2**32 - 1))

@@ -48,7 +48,9 @@ def _mc_params(material_samples=0):
 
 @pytest.fixture(scope="module")
 def open_loop_mc(modal):
-    return monte_carlo(modal, {"open_loop": None, "zero_gain": np.zeros(2 * MODES)}, _mc_params())
+    # "robust" is a zero state-feedback gain here: the open loop under the name whose envelope is simulated
+    return monte_carlo(modal, {"open_loop": None, "zero_gain": np.zeros(2 * MODES),
+                               "robust": np.zeros(2 * MODES)}, _mc_params())
 
 
 def test_modal_samples_lie_in_the_box_and_the_damped_open_loop_is_always_stable(open_loop_mc):
@@ -56,45 +58,91 @@ def test_modal_samples_lie_in_the_box_and_the_damped_open_loop_is_always_stable(
     d = np.stack([ds["modal_d_omega"].values, ds["modal_d_zeta"].values])
     assert d.shape == (2, SAMPLES, MODES) and np.all(np.abs(d) <= 1)
     np.testing.assert_array_equal(ds["modal_box_size"].values, np.abs(d).max(axis=(0, 2)))
-    assert list(ds["modal_stable_fraction"].values) == [1.0, 1.0]
+    assert list(ds["modal_stable_fraction"].values) == [1.0, 1.0, 1.0]
     # Clopper-Pearson with every sample stable: [(alpha/2)^(1/S), 1]
     np.testing.assert_allclose(ds["modal_stable_ci_low"].values, ((1 - CONF) / 2) ** (1 / SAMPLES), rtol=1e-9)
     np.testing.assert_array_equal(ds["modal_stable_ci_high"].values, 1.0)
     assert ds.attrs["levels"] == "modal" and "material_in_box" not in ds
 
 
-def test_sampled_peaks_are_the_closed_form_responses_of_the_perturbed_models(modal, open_loop_mc):
+def test_sampled_envelopes_and_poles_are_the_closed_forms_of_the_perturbed_models(modal, open_loop_mc):
     ds = open_loop_mc
     t = ds["time"].values
     w0, z0 = np.asarray(modal.omega), np.asarray(modal.zeta)
     bf, cy = np.asarray(modal.b_force), np.asarray(modal.c_output)
+    ys = []
     for s in range(SAMPLES):
         w, z = w0.copy(), z0.copy()
         w[:MODES] *= 1 + R_BOX * ds["modal_d_omega"].values[s]
         z[:MODES] *= 1 + R_BOX * ds["modal_d_zeta"].values[s]
-        y = impulse_response(w, z, bf, cy, t, magnitude=2.0)
-        for c in ("open_loop", "zero_gain"):
-            assert float(ds["modal_peak_y"].sel(controller=c)[s]) == pytest.approx(np.abs(y).max(), rel=1e-6)
-        absc = float(ds["modal_spectral_abscissa"].sel(controller="open_loop")[s])
-        assert absc == pytest.approx(poles(w, z).real.max(), rel=1e-6)
-    assert np.all(ds["modal_hinf_check"].values < 1e-3)
+        ys.append(impulse_response(w, z, bf, cy, t, magnitude=2.0))
+        for c in ("open_loop", "zero_gain", "robust"):
+            absc = float(ds["modal_spectral_abscissa"].sel(controller=c)[s])
+            assert absc == pytest.approx(poles(w, z).real.max(), rel=1e-6)
+    ys = np.array(ys)
+    scale = np.abs(ys).max()
+    for c in ("open_loop", "robust"):  # the controllers Fig. 8 draws
+        env = ds["modal_envelope_y"].sel(controller=c)
+        np.testing.assert_allclose(env.sel(statistic="min"), ys.min(axis=0), rtol=0, atol=1e-9 * scale)
+        np.testing.assert_allclose(env.sel(statistic="max"), ys.max(axis=0), rtol=0, atol=1e-9 * scale)
+    assert np.all(np.isnan(ds["modal_envelope_y"].sel(controller="zero_gain")))  # nobody reads it
+    assert list(ds["statistic"].values) == ["min", "max"]
 
 
 def test_same_seed_same_samples_and_every_controller_sees_them(modal, open_loop_mc):
     again = monte_carlo(modal, {"zero_gain": np.zeros(2 * MODES)}, _mc_params())
     np.testing.assert_array_equal(again["modal_d_omega"].values, open_loop_mc["modal_d_omega"].values)
-    np.testing.assert_array_equal(again["modal_peak_y"].sel(controller="zero_gain").values,
-                                  open_loop_mc["modal_peak_y"].sel(controller="zero_gain").values)
+    np.testing.assert_array_equal(again["modal_spectral_abscissa"].sel(controller="zero_gain").values,
+                                  open_loop_mc["modal_spectral_abscissa"].sel(controller="zero_gain").values)
+
+
+def test_an_unstable_sample_is_counted_and_left_out_of_the_envelope(modal):
+    # positive rate feedback on mode 1, V = -k eta_1_dot with k b_1 < 0 sized so that the samples straddle
+    # the boundary: mode 1 goes unstable where 2 zeta_1 omega_1 (1 + r d_z)(1 + r d_w) < k b_1
+    w1, z1, b1 = float(modal.omega[0]), float(modal.zeta[0]), float(modal.b_actuator[0])
+    k = np.zeros(2 * MODES)
+    k[1] = -2 * z1 * w1 / b1
+    ds = monte_carlo(modal, {"robust": k}, _mc_params())
+    d_w, d_z = ds["modal_d_omega"].values[:, 0], ds["modal_d_zeta"].values[:, 0]
+    expected = (1 + R_BOX * d_w) * (1 + R_BOX * d_z) > 1  # net damping 2 zeta w - k b of mode 1 positive
+    assert 0 < expected.sum() < SAMPLES
+    np.testing.assert_array_equal(ds["modal_stable"].sel(controller="robust").values, expected.astype(np.int8))
+    assert float(ds["modal_stable_fraction"].sel(controller="robust")) == expected.mean()
+    assert np.all(np.isfinite(ds["modal_envelope_y"].sel(controller="robust")))
 
 
 @pytest.mark.slow
 def test_material_level_flags_samples_outside_the_box(modal):
-    ds = monte_carlo(modal, {"open_loop": None}, _mc_params(material_samples=3))
+    ds = monte_carlo(modal, {"open_loop": None, "robust": np.zeros(2 * MODES)}, _mc_params(material_samples=3))
     rel_w, rel_z = ds["material_rel_omega"].values, ds["material_rel_zeta"].values
     inside = (np.abs(rel_w) <= R_BOX).all(1) & (np.abs(rel_z) <= R_BOX).all(1)
     np.testing.assert_array_equal(ds["material_in_box"].values, inside.astype(np.int8))
     assert ds["material_factor"].shape == (8, 3)
     assert ds.attrs["levels"] == "modal,material"
+    env = ds["material_envelope_y"]
+    assert np.all(np.isfinite(env.sel(controller="robust"))) and np.all(np.isnan(env.sel(controller="open_loop")))
+    _fig08_reads_only_simulated_envelopes(ds)
+
+
+def _fig08_reads_only_simulated_envelopes(ds):
+    """Fig. 8 drawn from the stage's artifact finds a simulated (finite) envelope for every band it draws."""
+    from piezofgm.io.names import ClosedLoop as CL
+    from piezofgm.studies import figures_robustness as fr
+
+    t = ds["time"].values
+    ctrl = ["open_loop", "robust"]
+    cl = xr.Dataset({CL.SETTLING_TIME: (("model", "controller"), np.ones((1, 2))),
+                     CL.Y_IMPULSE: (("model", "controller", "time"), np.zeros((1, 2, t.size)))},
+                    coords={"model": ["full"], "controller": ctrl, "time": t})
+    drawn = {}
+    real = fr.plot_envelopes
+    try:
+        fr.plot_envelopes = lambda t_, panels, **kw: drawn.update(panels) or real(t_, panels, **kw)
+        fr.envelopes_figure([cl], [ds], n=[2.0])
+    finally:
+        fr.plot_envelopes = real
+    bands = [cur for panel in drawn.values() for cur in panel.values()]
+    assert len(bands) == 3 and all(np.all(np.isfinite(b["min"])) and np.all(np.isfinite(b["max"])) for b in bands)
 
 
 # ---- margins ------------------------------------------------------------------------------------

@@ -305,10 +305,10 @@ class MonteCarlo:
     STABLE_FRACTION = Var("stable_fraction", "1", "stable fraction")
     STABLE_CI_LOW = Var("stable_ci_low", "1", "lower Clopper-Pearson bound of the stable fraction")
     STABLE_CI_HIGH = Var("stable_ci_high", "1", "upper Clopper-Pearson bound of the stable fraction")
-    ENVELOPE_Y = Var("envelope_y", "m", "min, max and percentiles over the stable samples of the impulse "
-                     "response y (tip deflection)")
-    ENVELOPE_V = Var("envelope_V", "V", "min, max and percentiles over the stable samples of the impulse "
-                     "response V (actuator voltage)")
+    ENVELOPE_Y = Var("envelope_y", "m", "min and max over the stable samples of the impulse response y "
+                     "(tip deflection); NaN for a controller whose responses are not simulated")
+    #: The (level, controllers) whose envelopes the stage simulates: those Fig. 8 draws.
+    ENVELOPE_CONTROLLERS = {"modal": ("open_loop", "robust"), "material": ("robust",)}
     MODAL_BOX_SIZE = Var("modal_box_size", "1", "max |d| of the sample (the sample lies in the box of that size)")
     MATERIAL_REL_OMEGA = Var("material_rel_omega", "1",
                              "relative change of the reduced-mode frequencies of the material samples")

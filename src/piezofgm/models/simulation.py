@@ -6,8 +6,9 @@ made whatever the stiffness of the model (high, heavily damped modes of the
 full finite-element model included). The propagation is organised in blocks,
 ``x_{qL + j} = Phi^j x_{qL}``: the powers ``C Phi^j`` (``j < L``) and the block
 states ``x_{qL}`` are built with stacked matrix products over all samples at
-once, and the output follows from one batched product. No Python loop runs
-over samples, and the loops over powers are ``O(sqrt(nt))`` long.
+once, both by doubling (``[R; R Phi^(2^k)]``, matrix-matrix products), and the
+output follows from one batched product. No Python loop runs over samples,
+and the loops over powers are ``O(log nt)`` long.
 
 Frequency responses are batched over samples and frequencies through the
 eigendecomposition of ``A`` (diagonal resolvent), with a direct solve as
@@ -47,6 +48,7 @@ __all__ = [
     "initial_samples",
     "frequency_samples",
     "frequency_samples_batch",
+    "diagonal_blocks",
     "spectral_abscissa_batch",
     "hinf_norm_grid_batch",
     "cut_divergent",
@@ -188,7 +190,7 @@ def propagator_batch(
 
 def _block_length(nt: int, p: int, n: int) -> int:
     """Power-of-two block length balancing the two recursions and the product."""
-    # cost ~ L p n^2 (powers C Phi^j) + (nt / L) n^2 (block states): L ~ sqrt(nt / p)
+    # cost ~ L p n^2 (rows C Phi^j) + (nt / L) n^2 (block states), plus log2 squarings: L ~ sqrt(nt / p)
     target = np.sqrt(nt / max(p, 1))
     return int(2 ** max(0, int(np.round(np.log2(max(target, 1.0))))))
 
@@ -241,27 +243,21 @@ def initial_samples_batch(
 
     L = _block_length(nt, p, n)
     nblocks = -(-nt // L)
-    # (C Phi^j)^T = Phi^T^j C^T, j = 0..L-1, stored as (S, p, n, L)
-    PT = np.ascontiguousarray(np.swapaxes(Phi, 1, 2))
-    CPT = np.empty((S, p, n, L))
-    cur = np.ascontiguousarray(np.swapaxes(C, 1, 2))  # (S, n, p)
-    for j in range(L):
-        CPT[:, :, :, j] = np.swapaxes(cur, 1, 2)
-        if j + 1 < L:
-            cur = PT @ cur
-    # Phi^L by repeated squaring (L is a power of two)
-    PhiL = Phi
+    # rows C Phi^j, j = 0..L-1, by doubling, [R; R Phi^(2^k)]: row j p + i is (C Phi^j)[i];
+    # the squarings leave Phi^L (L is a power of two)
+    R, PhiL = C, Phi
     for _ in range(int(np.log2(L))):
+        R = np.concatenate([R, R @ PhiL], axis=1)
         PhiL = PhiL @ PhiL
-    # block states x_{qL}, q = 0..nblocks-1, stored as (S, nblocks, n)
-    XT = np.empty((S, nblocks, n))
-    XT[:, 0] = x0
-    for q in range(1, nblocks):
-        XT[:, q] = np.einsum("sij,sj->si", PhiL, XT[:, q - 1])
-    # y[s, i, qL + j] = sum_k XT[s, q, k] CPT[s, i, k, j]: time-ordered (q, j) layout
-    Y = np.empty((S, p, nblocks, L))
-    for i in range(p):
-        np.matmul(XT, CPT[:, i], out=Y[:, i])
+    # block states x_{qL}, q = 0..nblocks-1, by doubling, [X, Phi^(2^k L) X]: column q
+    X, Q = x0[:, :, None], PhiL
+    while X.shape[2] < nblocks:
+        X = np.concatenate([X, Q @ X[:, :, : nblocks - X.shape[2]]], axis=2)
+        if X.shape[2] < nblocks:
+            Q = Q @ Q
+    # y[s, i, qL + j] = sum_k X[s, k, q] R[s, j p + i, k]: one batched product, then time order (q, j)
+    Y = np.matmul(np.swapaxes(X, 1, 2), np.swapaxes(R, 1, 2))  # (S, nblocks, L p)
+    Y = np.moveaxis(Y.reshape(S, nblocks, L, p), 3, 1)
     return Y.reshape(S, p, nblocks * L)[:, :, :nt]
 
 
@@ -453,8 +449,47 @@ def frequency_samples(sys: control.StateSpace, w: ArrayLike) -> NDArray[np.compl
     return frequency_samples_batch(*mats, w)[0]
 
 
+def diagonal_blocks(A: ArrayLike) -> list[NDArray[np.intp]]:
+    """State sets of the irreducible diagonal blocks shared by a stack of matrices.
+
+    The states of the strongly connected components of the graph with an
+    edge ``i -> j`` where ``A[s, i, j] != 0`` for some ``s``: permuted into
+    their (topological) order, every matrix of the stack is block triangular
+    with these diagonal blocks, so its eigenvalues are theirs. Decoupled modes
+    give one block each; a state feedback that sees the first modes only
+    leaves the other modes in blocks of their own.
+
+    Parameters
+    ----------
+    A : array_like, shape (S, n, n)
+
+    Returns
+    -------
+    list of ndarray of int
+        The states of each block (a partition of ``0..n-1``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> A = np.array([[[-1.0, 5.0, 0.0], [0.0, -2.0, 0.0], [0.0, 1.0, -3.0]]])
+    >>> [b.tolist() for b in diagonal_blocks(A)]
+    [[0], [1], [2]]
+    """
+    import scipy.sparse.csgraph
+
+    A = _as_stack(A, "A", 3)
+    pattern = np.any(A != 0.0, axis=0)
+    count, labels = scipy.sparse.csgraph.connected_components(pattern, directed=True, connection="strong")
+    return [np.flatnonzero(labels == k) for k in range(count)]
+
+
 def spectral_abscissa_batch(A: ArrayLike) -> NDArray[np.float64]:
     """Largest real part of the eigenvalues of each matrix of a stack.
+
+    The eigenvalues are those of the irreducible diagonal blocks
+    (:func:`diagonal_blocks`), one batched :func:`numpy.linalg.eigvals` per
+    block size: a stack without such structure is one block (the whole
+    matrix); decoupled modes cost a batch of 2 x 2 problems.
 
     Parameters
     ----------
@@ -464,9 +499,25 @@ def spectral_abscissa_batch(A: ArrayLike) -> NDArray[np.float64]:
     -------
     ndarray, shape (S,)
         ``max Re eig(A[s])``; a model is asymptotically stable iff it is < 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> A = np.array([[[-1.0, 5.0], [0.0, 2.0]], [[-1.0, 0.0], [0.0, -3.0]]])
+    >>> spectral_abscissa_batch(A).tolist()
+    [2.0, -1.0]
     """
     A = _as_stack(A, "A", 3)
-    return np.linalg.eigvals(A).real.max(axis=-1)
+    S, n = A.shape[0], A.shape[-1]
+    out = np.full(S, -np.inf)
+    blocks = diagonal_blocks(A) if n > 2 else [np.arange(n)]
+    if len(blocks) == 1:
+        return np.linalg.eigvals(A).real.max(axis=-1) if n else out
+    for size in sorted({b.size for b in blocks}):
+        idx = np.stack([b for b in blocks if b.size == size])  # (nb, size)
+        sub = A[:, idx[:, :, None], idx[:, None, :]].reshape(-1, size, size)
+        out = np.maximum(out, np.linalg.eigvals(sub).real.reshape(S, -1).max(axis=1))
+    return out
 
 
 def hinf_norm_grid_batch(

@@ -14,25 +14,26 @@ Two levels of uncertainty are sampled:
 
 Every sample's full-order modal model is closed with a fixed controller (an
 output-feedback :class:`control.StateSpace` ``V = K v_s``, or a state
-feedback ``V = -K x_r`` on the first modal states) and evaluated in one
-batched pass (:func:`evaluate_closed_loops`): stability, impulse response of
-the tip deflection and the actuator voltage (exact, :mod:`piezofgm.simulation`),
-their peaks, RMS and settling times (:mod:`piezofgm.metrics`), the H-infinity
-norm ``f -> y``, and envelopes over the stable samples.
+feedback ``V = -K x_r`` on the first modal states) in one batched
+:func:`piezofgm.models.interconnect.lower_lft_data`, and evaluated in one
+batched pass (:func:`evaluate_closed_loops`): stability from the eigenvalues
+of the stacked closed-loop matrices and, for the loops whose responses are
+shown, the min/max envelopes over the stable samples of the impulse response
+(exact on the time grid, :mod:`piezofgm.models.simulation`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, Mapping, Sequence
 
 import control
 import numpy as np
+import scipy.linalg
 import scipy.stats
 from numpy.typing import ArrayLike, NDArray
 
 from piezofgm.beam.modal import ModalData
-from piezofgm.models import metrics
 from piezofgm.models import simulation
 from piezofgm.models.interconnect import lower_lft_data
 from piezofgm.models.statespace import feedback_plant_data, modal_matrices
@@ -47,6 +48,7 @@ __all__ = [
     "material_overrides",
     "closed_loop_batch",
     "state_feedback_closed_loop_batch",
+    "impulse_envelope",
     "evaluate_closed_loops",
     "EvaluationResult",
     "clopper_pearson",
@@ -241,13 +243,12 @@ def material_overrides(config: Mapping, n: float, factors: Mapping[str, float]) 
     Returns
     -------
     config : dict
-        A deep copy of ``config`` with the properties scaled.
+        A copy of ``config`` with the properties scaled (the sections holding
+        them are copied, the others shared: do not modify them).
     n : float
         The scaled index.
     """
-    import copy
-
-    cfg = copy.deepcopy(dict(config))
+    cfg = dict(config)
     n_out = float(n)
     for name, path in MATERIAL_PARAMETERS.items():
         f = float(factors.get(name, 1.0))
@@ -255,7 +256,8 @@ def material_overrides(config: Mapping, n: float, factors: Mapping[str, float]) 
             n_out = float(n) * f
             continue
         node = cfg
-        for key in path[:-1]:
+        for key in path[:-1]:  # copies of the sections on the path; the others are shared with config
+            node[key] = dict(node[key])
             node = node[key]
         node[path[-1]] = float(node[path[-1]]) * f
     return cfg, n_out
@@ -305,8 +307,8 @@ def state_feedback_closed_loop_batch(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Closed loops with the state feedback ``V = -K x_r`` on the first modal states.
 
-    A static controller ``V = D_K x`` (``D_K = -[K, 0]``) closed by
-    :func:`piezofgm.models.interconnect.lower_lft_data`.
+    The plant measures ``[K, 0] x`` and the static controller ``V = -1``
+    times it is closed by :func:`piezofgm.models.interconnect.lower_lft_data`.
 
     Parameters
     ----------
@@ -327,8 +329,12 @@ def state_feedback_closed_loop_batch(
         raise ValueError(f"gain must have an even length <= {N}, got {k.size}")
     kf = np.zeros((1, N))
     kf[0, : k.size] = k
-    P = feedback_plant_data(*mats, measurement="states")
-    Acl, Bcl, Ccl, _ = lower_lft_data(*P, np.zeros((0, 0)), np.zeros((0, N)), np.zeros((1, 0)), -kf, N, 1)
+    # the measurement is the one state combination k x (not the N states): a 1 x 1 loop V = -(k x)
+    A, B, C, D = feedback_plant_data(*mats)
+    C = np.concatenate([C[..., :-1, :], np.broadcast_to(kf, C.shape[:-2] + (1, N))], axis=-2)
+    D = np.concatenate([D[..., :-1, :], np.zeros(D.shape[:-2] + (1, D.shape[-1]))], axis=-2)
+    Acl, Bcl, Ccl, _ = lower_lft_data(A, B, C, D, np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)),
+                                      -np.ones((1, 1)), 1, 1)
     return Acl, Bcl[..., 0], Ccl
 
 
@@ -362,37 +368,23 @@ def clopper_pearson(k: int, n: int, confidence: float = 0.95) -> tuple[float, fl
 
 @dataclass
 class EvaluationResult:
-    """Per-sample metrics and envelopes of a batch of closed loops.
+    """Stability and impulse-response envelopes of a batch of closed loops.
 
     Attributes
     ----------
     stable : ndarray of bool, shape (S,)
+        Spectral abscissa ``< -stability_tol``.
     abscissa : ndarray, shape (S,)
-        Spectral abscissa of each closed loop (1/s).
-    peak_y, rms_y, settling_time, peak_V, rms_V : ndarray, shape (S,)
-        Metrics of the impulse response (NaN for unstable samples).
-    hinf : ndarray, shape (S,)
-        H-infinity norm ``f -> y`` (inf for unstable samples).
-    hinf_method : str
-        How ``hinf`` was computed.
-    percentiles : ndarray, shape (P,)
-    envelope_y, envelope_V : ndarray, shape (2 + P, nt)
-        Min, max and percentiles over the stable samples at each time.
+        Spectral abscissa of each closed loop (1/s), from the eigenvalues of ``A``.
+    envelope : ndarray, shape (p, 2, nt), or None
+        Min (``[:, 0]``) and max (``[:, 1]``) over the stable samples, at each
+        time, of the impulse response of each output; NaN if no sample is
+        stable; None if no response was simulated.
     """
 
     stable: NDArray[np.bool_]
     abscissa: NDArray[np.float64]
-    peak_y: NDArray[np.float64]
-    rms_y: NDArray[np.float64]
-    settling_time: NDArray[np.float64]
-    peak_V: NDArray[np.float64]
-    rms_V: NDArray[np.float64]
-    hinf: NDArray[np.float64]
-    hinf_method: str
-    percentiles: NDArray[np.float64]
-    envelope_y: NDArray[np.float64]
-    envelope_V: NDArray[np.float64]
-    info: dict = field(default_factory=dict)
+    envelope: NDArray[np.float64] | None = None
 
     @property
     def stable_fraction(self) -> float:
@@ -400,132 +392,132 @@ class EvaluationResult:
         return float(np.mean(self.stable))
 
 
-def evaluate_closed_loops(
+def impulse_envelope(
     A: ArrayLike,
     B: ArrayLike,
     C: ArrayLike,
     t: ArrayLike,
     *,
-    impulse: float,
-    band: float,
-    w: ArrayLike,
-    percentiles: Sequence[float] = (5.0, 50.0, 95.0),
-    hinf: Callable[[control.StateSpace], float] | None = None,
-    chunk: int = 100,
-    stability_tol: float = 0.0,
-    progress: Callable[[int, int], None] | None = None,
-) -> EvaluationResult:
-    """Batched evaluation of closed loops under an impulsive tip force.
+    impulse: float = 1.0,
+    chunk: int = 50,
+) -> NDArray[np.float64]:
+    """Min and max over samples, at each time, of the impulse responses of a stack of models.
+
+    The responses are exact on the grid (:func:`piezofgm.models.simulation.impulse_samples_batch`,
+    ``x_k = expm(A dt)^k B impulse``), computed ``chunk`` samples at a time;
+    only the running min and max are kept. The one-step propagator is
+    :func:`scipy.linalg.expm` (scaling and squaring, batched in compiled
+    code): on the paper case's closed loops it is five times cheaper than the
+    eigendecomposition of :func:`piezofgm.models.simulation.propagator_batch`
+    and does not depend on the eigenvector conditioning (up to 2e5 there).
 
     Parameters
     ----------
-    A, B, C : array_like
-        Closed loops as returned by :func:`closed_loop_batch` (rows of ``C``:
-        ``y``, ``V``).
+    A, B, C : array_like, shapes (S, n, n), (S, n), (S, p, n)
+        Stable models (the caller selects them), impulsive input column ``B``.
     t : array_like, shape (nt,)
         Uniform time grid from 0.
-    impulse : float
-        Impulse of the tip force (N s).
-    band : float
-        Relative settling band (:func:`piezofgm.metrics.settling_time`).
-    w : array_like
-        Frequency grid of the H-infinity norm estimate (rad/s).
-    percentiles : sequence of float, optional
-        Percentiles of the envelopes (default 5, 50, 95).
-    hinf : callable, optional
-        Exact H-infinity norm of one :class:`control.StateSpace` (e.g.
-        :func:`piezofgm.synthesis.hinf_norm` returning ``(norm, w_peak)``
-        or a float); if omitted, the batched frequency-grid estimate
-        (a lower bound, :func:`piezofgm.simulation.hinf_norm_grid_batch`).
+    impulse : float, optional
+        Impulse (input units times seconds).
     chunk : int, optional
-        Samples per batch (memory / cache trade-off).
-    stability_tol : float, optional
-        A closed loop is stable if its spectral abscissa is ``< -stability_tol``.
-    progress : callable, optional
-        Called as ``progress(done, total)`` after each chunk.
+        Samples per batch (memory: ``chunk * p * nt`` doubles).
 
     Returns
     -------
-    EvaluationResult
+    ndarray, shape (p, 2, nt)
+        ``[:, 0]`` the min and ``[:, 1]`` the max over the samples; NaN if ``S = 0``.
+
+    Examples
+    --------
+    Two undamped unit oscillators with input gains 1 and 2: ``y = b sin t``.
+
+    >>> import numpy as np
+    >>> A = np.tile([[0.0, 1.0], [-1.0, 0.0]], (2, 1, 1))
+    >>> B = np.array([[0.0, 1.0], [0.0, 2.0]]); C = np.tile([[1.0, 0.0]], (2, 1, 1))
+    >>> t = np.linspace(0.0, np.pi, 3)
+    >>> np.round(impulse_envelope(A - 1e-12 * np.eye(2), B, C, t)[0], 6) + 0.0
+    array([[0., 1., 0.],
+           [0., 2., 0.]])
     """
     A = np.asarray(A, dtype=float)
     B = np.asarray(B, dtype=float)
     C = np.asarray(C, dtype=float)
     t = np.asarray(t, dtype=float)
-    S = A.shape[0]
-    if A.ndim != 3 or B.shape != A.shape[:2] or C.shape[0] != S or C.shape[1] != 2:
-        raise ValueError("A, B, C must have shapes (S, n, n), (S, n), (S, 2, n)")
     dt = simulation.time_step(t)
-    w = np.asarray(w, dtype=float)
-    pct = np.asarray(percentiles, dtype=float)
-    chunk = max(1, int(chunk))
-
-    absc = np.empty(S)
-    peak_y = np.full(S, np.nan)
-    rms_y = np.full(S, np.nan)
-    ts = np.full(S, np.nan)
-    peak_V = np.full(S, np.nan)
-    rms_V = np.full(S, np.nan)
-    hnorm = np.full(S, np.inf)
-    ys = np.empty((S, t.size), dtype=np.float32)
-    Vs = np.empty((S, t.size), dtype=np.float32)
-    for lo in range(0, S, chunk):
-        sl = slice(lo, min(S, lo + chunk))
-        eig = simulation.eig_batch(A[sl])
-        absc[sl] = eig[0].real.max(axis=1)
-        Phi = simulation.propagator_batch(A[sl], dt, eig=eig)
+    S = A.shape[0]
+    env = np.full((C.shape[1], 2, t.size), np.nan)
+    for lo in range(0, S, max(1, int(chunk))):
+        sl = slice(lo, min(S, lo + max(1, int(chunk))))
+        Phi = scipy.linalg.expm(A[sl] * dt)
         Y = simulation.impulse_samples_batch(A[sl], B[sl], C[sl], t, magnitude=impulse, propagator=Phi)
-        with np.errstate(over="ignore", invalid="ignore"):
-            ys[sl] = Y[:, 0]
-            Vs[sl] = Y[:, 1]
-        ok = absc[sl] < -stability_tol
-        idx = np.flatnonzero(ok) + lo
-        if idx.size:
-            Yk = Y[ok]
-            peak_y[idx] = metrics.peak(Yk[:, 0])
-            peak_V[idx] = metrics.peak(Yk[:, 1])
-            rms_y[idx] = metrics.rms(t, Yk[:, 0])
-            rms_V[idx] = metrics.rms(t, Yk[:, 1])
-            ts[idx] = metrics.settling_time(t, Yk[:, 0], band)
-            if hinf is None:
-                nk = idx.size
-                sub = tuple(e[ok] for e in eig)
-                hn, _ = simulation.hinf_norm_grid_batch(
-                    A[idx], B[idx][:, :, None], C[idx][:, :1, :], np.zeros((nk, 1, 1)), w, eig=sub
-                )
-                hnorm[idx] = hn
-            else:
-                for s in idx:
-                    val = hinf(control.ss(A[s], B[s][:, None], C[s][:1], np.zeros((1, 1))))
-                    hnorm[s] = float(val[0] if isinstance(val, tuple) else val)
-        if progress is not None:
-            progress(sl.stop, S)
-    stable = absc < -stability_tol
-    n_env = 2 + pct.size
-    env_y = np.full((n_env, t.size), np.nan)
-    env_V = np.full((n_env, t.size), np.nan)
-    if stable.any():
-        for env, X in ((env_y, ys[stable]), (env_V, Vs[stable])):
-            env[0] = X.min(axis=0)
-            env[1] = X.max(axis=0)
-            if pct.size:
-                env[2:] = np.percentile(X, pct, axis=0)
-    method = "grid lower-bound estimate" if hinf is None else "exact (Hamiltonian)"
-    return EvaluationResult(
-        stable=stable,
-        abscissa=absc,
-        peak_y=peak_y,
-        rms_y=rms_y,
-        settling_time=ts,
-        peak_V=peak_V,
-        rms_V=rms_V,
-        hinf=hnorm,
-        hinf_method=method,
-        percentiles=pct,
-        envelope_y=env_y,
-        envelope_V=env_V,
-    )
+        lo_y, hi_y = Y.min(axis=0), Y.max(axis=0)
+        env[:, 0] = lo_y if lo == 0 else np.minimum(env[:, 0], lo_y)
+        env[:, 1] = hi_y if lo == 0 else np.maximum(env[:, 1], hi_y)
+    return env
 
+
+def evaluate_closed_loops(
+    A: ArrayLike,
+    B: ArrayLike,
+    C: ArrayLike,
+    t: ArrayLike | None = None,
+    *,
+    impulse: float = 1.0,
+    stability_tol: float = 0.0,
+    chunk: int = 50,
+    progress: Callable[[int, int], None] | None = None,
+) -> EvaluationResult:
+    """Stability of a batch of closed loops and, if ``t`` is given, the envelopes of their impulse responses.
+
+    Stability comes from the eigenvalues of the stacked ``A`` (one batched
+    :func:`numpy.linalg.eigvals`, :func:`piezofgm.models.simulation.spectral_abscissa_batch`);
+    the envelopes (:func:`impulse_envelope`) from the stable samples only.
+
+    Parameters
+    ----------
+    A, B, C : array_like
+        Closed loops as returned by :func:`closed_loop_batch`, shapes
+        ``(S, n, n)``, ``(S, n)`` and ``(S, p, n)`` (the outputs whose
+        envelopes are wanted, e.g. ``C[:, :1]`` for the tip deflection).
+    t : array_like, shape (nt,), optional
+        Uniform time grid from 0; if omitted, stability only.
+    impulse : float, optional
+        Impulse of the tip force (N s).
+    stability_tol : float, optional
+        A closed loop is stable if its spectral abscissa is ``< -stability_tol``.
+    chunk : int, optional
+        Samples per batch of the envelopes (:func:`impulse_envelope`).
+    progress : callable, optional
+        Called as ``progress(total, total)`` when done.
+
+    Returns
+    -------
+    EvaluationResult
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> A = np.array([[[-1.0]], [[0.5]]]); B = np.ones((2, 1)); C = np.ones((2, 1, 1))
+    >>> res = evaluate_closed_loops(A, B, C, np.linspace(0.0, 1.0, 3))
+    >>> res.stable.tolist(), np.round(res.envelope[0, 1], 4).tolist()
+    ([True, False], [1.0, 0.6065, 0.3679])
+    """
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    C = np.asarray(C, dtype=float)
+    S = A.shape[0] if A.ndim == 3 else -1
+    if A.ndim != 3 or B.shape != A.shape[:2] or C.ndim != 3 or C.shape[0] != S or C.shape[2] != A.shape[1]:
+        raise ValueError(f"A, B, C must have shapes (S, n, n), (S, n), (S, p, n), got {A.shape}, {B.shape}, "
+                         f"{C.shape}")
+    absc = simulation.spectral_abscissa_batch(A)
+    stable = absc < -stability_tol
+    env = None
+    if t is not None:
+        idx = np.flatnonzero(stable)
+        env = impulse_envelope(A[idx], B[idx], C[idx], t, impulse=impulse, chunk=chunk)
+    if progress is not None:
+        progress(S, S)
+    return EvaluationResult(stable=stable, abscissa=absc, envelope=env)
 
 
 def close_loops(modal: ModalData, controller) -> tuple[NDArray, NDArray, NDArray]:
@@ -560,6 +552,8 @@ def modal_level(
     rel_damping: float,
     samples: int,
     rng: np.random.Generator,
+    envelopes: Sequence[str] = (),
+    t: ArrayLike | None = None,
     **evaluate_kw,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], dict[str, EvaluationResult]]:
     """Modal-level Monte Carlo: the reduced modes perturbed in the design box.
@@ -579,8 +573,13 @@ def modal_level(
         Number of samples.
     rng : numpy.random.Generator
         Seeded generator.
+    envelopes : sequence of str, optional
+        Controllers whose tip-deflection envelopes are simulated on ``t``
+        (the others: stability only).
+    t : array_like, optional
+        Time grid of the envelopes (required if ``envelopes`` is not empty).
     **evaluate_kw
-        Passed to :func:`evaluate_closed_loops` (``t``, ``impulse``, ...).
+        Passed to :func:`evaluate_closed_loops` (``impulse``, ``progress``, ...).
 
     Returns
     -------
@@ -594,7 +593,7 @@ def modal_level(
     results = {}
     for name, K in controllers.items():
         A, B, C = close_loops(pert, K)
-        results[name] = evaluate_closed_loops(A, B, C, **evaluate_kw)
+        results[name] = evaluate_closed_loops(A, B, C[:, :1], t if name in envelopes else None, **evaluate_kw)
     return d_omega, d_zeta, results
 
 
@@ -649,6 +648,10 @@ def material_models(
 
     # validated once; the samples only change material values, which the beam case checks
     cfg0 = copy.deepcopy(resolve_config(dict(config)))
+    # the samples' mode shapes are dropped (ModalData keeps the modal coefficients only): sampled at the
+    # two ends, they cost a third of a solve instead of two thirds; they enter only the sign chosen for a
+    # mode whose output coefficient vanishes, which flips all its coefficients and no transfer function
+    cfg0["modal"] = {**cfg0["modal"], "shape_points": 2}
     if damping == "coefficients" and cfg0["damping"]["method"] != "uniform":
         nom = nominal if nominal is not None else modal_analysis(cfg0, n)
         cfg0["damping"] = {**dict(cfg0.get("damping", {})), "method": "coefficients",

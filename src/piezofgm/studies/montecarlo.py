@@ -6,6 +6,13 @@ reduced modes' parameters in the designed box
 (:func:`piezofgm.robustness.montecarlo.modal_level`); the material level
 re-runs the finite elements per sample of the material parameters
 (:func:`piezofgm.robustness.montecarlo.material_models`).
+
+What the stage computes is what its readers use: the stability of every
+sample and controller (batched eigenvalues; the stable fractions and their
+Clopper-Pearson intervals for the tables, the per-sample verdicts for the
+margins check), where the material samples fall relative to the design box,
+and the min/max envelopes of the tip deflection over time only for the
+controllers Fig. 8 draws (:data:`piezofgm.io.names.MonteCarlo.ENVELOPE_CONTROLLERS`).
 """
 
 from __future__ import annotations
@@ -13,50 +20,18 @@ from __future__ import annotations
 import logging
 from typing import Any, Callable, Mapping
 
-import control
 import numpy as np
 import xarray as xr
 
 from piezofgm.beam.modal import ModalData, ModalResult
 from piezofgm.io import artifacts
 from piezofgm.io.names import MonteCarlo as MC
-from piezofgm.models.hinfnorm import hinf_norm
 from piezofgm.robustness import montecarlo as mc
 
-__all__ = ["METRICS", "monte_carlo"]
-
-#: Per-sample metrics stored per level and controller: name -> (units, long name).
-METRICS = {
-    "peak_y": ("m", "peak |y| of the tip deflection impulse response"),
-    "rms_y": ("m", "RMS of the tip deflection over the horizon"),
-    "settling_time": ("s", "settling time of the tip deflection (inf: not settled in the horizon)"),
-    "peak_V": ("V", "peak |V| of the actuator voltage"),
-    "rms_V": ("V", "RMS of the actuator voltage over the horizon"),
-    "hinf": ("m/N", "H-infinity norm f -> y (frequency-grid lower-bound estimate, pole frequencies and "
-                    "local refinement included; inf if unstable)"),
-    "spectral_abscissa": ("1/s", "largest real part of the closed-loop poles"),
-}
+__all__ = ["monte_carlo"]
 
 _LOG = logging.getLogger("piezofgm.stage")
 _v = artifacts.variable
-
-
-def _exact_check(res: mc.EvaluationResult, K, batch: ModalData, log: logging.Logger,
-                 label: str) -> float:
-    """Relative error of the grid estimate against the Hamiltonian norm on a few samples."""
-    finite = np.flatnonzero(np.isfinite(res.hinf))
-    if finite.size == 0:
-        return np.nan
-    picks = sorted({int(finite[0]), int(finite[np.argmax(res.hinf[finite])]),
-                    int(finite[np.argmin(res.hinf[finite])])})
-    errs = []
-    for s in picks:
-        A, B, C = mc.close_loops(batch[[s]], K)
-        exact, _ = hinf_norm(control.ss(A[0], B[0][:, None], C[0][:1], np.zeros((1, 1))))
-        errs.append(abs(res.hinf[s] - exact) / exact)
-    log.info("%s: grid H-inf estimate vs Hamiltonian on samples %s: max rel. error %.2e", label, picks,
-             max(errs))
-    return max(errs)
 
 
 def _progress(log: logging.Logger, case: str, label: str) -> Callable[[int, int], None]:
@@ -73,20 +48,21 @@ def _progress(log: logging.Logger, case: str, label: str) -> Callable[[int, int]
     return cb
 
 
-def _level_variables(level: str, res: Mapping[str, mc.EvaluationResult], checks: Mapping[str, float],
-                     conf: float, log: logging.Logger, case: str) -> dict:
+def _level_variables(level: str, res: Mapping[str, mc.EvaluationResult], nt: int, conf: float,
+                     log: logging.Logger, case: str) -> dict:
     """The variables ``<level>_*`` of one level."""
     names = tuple(res)
     sd = "sample" if level == "modal" else "sample_material"
     data = {MC.level(level, MC.STABLE): MC.level(level, MC.STABLE).variable(
-        ("controller", sd), np.stack([res[c].stable.astype(np.int8) for c in names]))}
-    for key, (units, ln) in METRICS.items():
-        attr = "abscissa" if key == "spectral_abscissa" else key
-        data[f"{level}_{key}"] = _v(("controller", sd), np.stack([getattr(res[c], attr) for c in names]),
-                                    units, f"{level} level: {ln}")
-    for var, attr in ((MC.ENVELOPE_Y, "envelope_y"), (MC.ENVELOPE_V, "envelope_V")):
-        data[MC.level(level, var)] = MC.level(level, var).variable(
-            ("controller", "statistic", "time"), np.stack([getattr(res[c], attr) for c in names]))
+        ("controller", sd), np.stack([res[c].stable.astype(np.int8) for c in names])),
+        f"{level}_spectral_abscissa": _v(("controller", sd), np.stack([res[c].abscissa for c in names]), "1/s",
+                                         f"{level} level: largest real part of the closed-loop poles")}
+    env = np.full((len(names), 2, nt), np.nan)
+    for i, c in enumerate(names):
+        if res[c].envelope is not None:
+            env[i] = res[c].envelope[0]
+    data[MC.level(level, MC.ENVELOPE_Y)] = MC.level(level, MC.ENVELOPE_Y).variable(
+        ("controller", "statistic", "time"), env)
     frac, lo, hi = [], [], []
     for c in names:
         k = int(res[c].stable.sum())
@@ -99,9 +75,6 @@ def _level_variables(level: str, res: Mapping[str, mc.EvaluationResult], checks:
                  level, c, k, total, k / total, 100 * conf, a, b)
     for var, vals in ((MC.STABLE_FRACTION, frac), (MC.STABLE_CI_LOW, lo), (MC.STABLE_CI_HIGH, hi)):
         data[MC.level(level, var)] = MC.level(level, var).variable(("controller",), vals)
-    data[f"{level}_hinf_check"] = _v(("controller",), [checks[c] for c in names], "1",
-                                     f"{level} level: max relative error of the grid H-inf estimate against "
-                                     "the Hamiltonian-bisection norm on three samples")
     return data
 
 
@@ -145,13 +118,12 @@ def _material_level(params: Mapping, n: float, base: ModalData, controllers: Map
     if mats.n_modes < base.n_modes:
         log.info("%s: some material samples have fewer flexural modes; the batch keeps the first %d of %d",
                  case, mats.n_modes, base.n_modes)
-    results, checks = {}, {}
+    results = {}
     for name, K in controllers.items():
         A, B, C = mc.close_loops(mats, K)
-        results[name] = mc.evaluate_closed_loops(A, B, C, **ev,
-                                                 progress=_progress(log, case, f"material level, {name}"))
-        checks[name] = _exact_check(results[name], K, mats, log, f"{case}, material, {name}")
-    return factors, mats, results, checks
+        t = ev["t"] if name in MC.ENVELOPE_CONTROLLERS["material"] else None
+        results[name] = mc.evaluate_closed_loops(A, B, C[:, :1], t, impulse=ev["impulse"])
+    return factors, mats, results
 
 
 def monte_carlo(modal: ModalResult, controllers: Mapping[str, Any], params: Mapping[str, Any],
@@ -170,8 +142,8 @@ def monte_carlo(modal: ModalResult, controllers: Mapping[str, Any], params: Mapp
     params : mapping
         ``montecarlo`` (section ``montecarlo`` without ``margin``: ``samples``,
         ``seed``, ``confidence``, ``material_samples``, ``material``,
-        ``material_damping``), ``simulation`` (``t_end``, ``dt``, ``w_min``,
-        ``w_max``, ``settling_band``), ``reduction`` (``modes``,
+        ``material_damping``), ``simulation`` (``t_end``, ``dt``: the time grid
+        of the envelopes; other keys are ignored), ``reduction`` (``modes``,
         ``uncertainty`` with ``frequency``, ``damping``), ``impulse`` (N s),
         and ``physics`` (the sections of a finite-element solve, for the
         material level).
@@ -182,10 +154,14 @@ def monte_carlo(modal: ModalResult, controllers: Mapping[str, Any], params: Mapp
     -------
     xarray.Dataset
         The modal perturbations drawn, and per level (``modal``, and
-        ``material`` if ``material_samples > 0``) and controller: stability,
-        the metrics of :data:`METRICS`, envelopes of the impulse responses,
-        stable fractions with Clopper-Pearson intervals, and a check of the
-        H-infinity estimate (names: :class:`piezofgm.io.names.MonteCarlo`).
+        ``material`` if ``material_samples > 0``) and controller: stability and
+        spectral abscissa per sample, stable fractions with Clopper-Pearson
+        intervals, and the min/max envelopes of the tip-deflection impulse
+        response (NaN for the controllers not in
+        :data:`piezofgm.io.names.MonteCarlo.ENVELOPE_CONTROLLERS`); at the
+        material level also the sampled factors and the reduced modes'
+        parameters relative to the design box (names:
+        :class:`piezofgm.io.names.MonteCarlo`).
 
     Examples
     --------
@@ -193,8 +169,7 @@ def monte_carlo(modal: ModalResult, controllers: Mapping[str, Any], params: Mapp
     >>> from piezofgm.studies.montecarlo import monte_carlo
     >>> modal = piezofgm.modal_analysis({"beam": {"elements": 8}}, 2.0)
     >>> params = {"montecarlo": {"samples": 8, "seed": 1, "confidence": 0.95, "material_samples": 0},
-    ...           "simulation": {"t_end": 2.0, "dt": 0.05, "w_min": 0.1, "w_max": 100.0,
-    ...                          "settling_band": 0.02},
+    ...           "simulation": {"t_end": 2.0, "dt": 0.05},
     ...           "reduction": {"modes": 2, "uncertainty": {"frequency": 0.01, "damping": 0.01}},
     ...           "impulse": 1.0}
     >>> ds = monte_carlo(modal, {"open_loop": None}, params)
@@ -209,17 +184,14 @@ def monte_carlo(modal: ModalResult, controllers: Mapping[str, Any], params: Mapp
     modes, unc, S = int(red["modes"]), red["uncertainty"], int(mcp["samples"])
     dt = float(sim["dt"])
     t = np.arange(int(round(float(sim["t_end"]) / dt)) + 1) * dt
-    w = np.geomspace(float(sim["w_min"]), float(sim["w_max"]), 200)
-    ev = dict(t=t, impulse=float(params["impulse"]), band=float(sim["settling_band"]), w=w)
+    ev = dict(t=t, impulse=float(params["impulse"]))
     conf = float(mcp["confidence"])
     seq_modal, seq_material = np.random.SeedSequence(int(mcp["seed"])).spawn(2)
     # modal level: the reduced modes in the design box, truncated modes as the FE gives them
     d_omega, d_zeta, res_modal = mc.modal_level(
         base, controllers, modes=modes, rel_frequency=float(unc["frequency"]),
-        rel_damping=float(unc["damping"]), samples=S, rng=np.random.default_rng(seq_modal), **ev,
-        progress=_progress(log, case, "modal level"))
-    pert = mc.perturb_modes(base, d_omega, d_zeta, float(unc["frequency"]), float(unc["damping"]))
-    checks = {c: _exact_check(res_modal[c], K, pert, log, f"{case}, modal, {c}") for c, K in controllers.items()}
+        rel_damping=float(unc["damping"]), samples=S, rng=np.random.default_rng(seq_modal),
+        envelopes=MC.ENVELOPE_CONTROLLERS["modal"], **ev, progress=_progress(log, case, "modal level"))
     data = {
         "modal_d_omega": _v(("sample", "uncertain_mode"), d_omega, "1",
                             "normalised frequency perturbation d (omega = omega0 (1 + r_omega d))"),
@@ -233,26 +205,23 @@ def monte_carlo(modal: ModalResult, controllers: Mapping[str, Any], params: Mapp
         "modes_full": _v((), base.n_modes, "1", "modes of the full-order model (modal level)"),
         "confidence": _v((), conf, "1", "two-sided level of the Clopper-Pearson intervals"),
     }
-    data.update(_level_variables("modal", res_modal, checks, conf, log, case))
+    data.update(_level_variables("modal", res_modal, t.size, conf, log, case))
     levels = ["modal"]
     coords = {
         MC.CONTROLLER: MC.CONTROLLER.coord(np.array(tuple(controllers), dtype=str)),
-        MC.STATISTIC: MC.STATISTIC.coord(np.array(
-            ["min", "max"] + [f"p{int(q)}" for q in res_modal[next(iter(res_modal))].percentiles], dtype=str)),
+        MC.STATISTIC: MC.STATISTIC.coord(np.array(["min", "max"], dtype=str)),
         MC.TIME: MC.TIME.coord(t),
         "sample": ("sample", np.arange(S), {"units": "1", "long_name": "modal-level sample"}),
         "uncertain_mode": ("uncertain_mode", np.arange(1, modes + 1),
                            {"units": "1", "long_name": "uncertain (reduced) mode number"}),
     }
     if int(mcp["material_samples"]) > 0:
-        factors, mats, res_mat, checks_mat = _material_level(params, n, base, controllers, ev, seq_material,
-                                                             log, case)
-        data.update(_level_variables("material", res_mat, checks_mat, conf, log, case))
+        factors, mats, res_mat = _material_level(params, n, base, controllers, ev, seq_material, log, case)
+        data.update(_level_variables("material", res_mat, t.size, conf, log, case))
         mat_data, mat_coords = _material_variables(mats, base, factors, modes, unc, log, case)
         data.update(mat_data)
         coords.update(mat_coords)
         levels.append("material")
     ds = xr.Dataset(data, coords=coords)
-    ds.attrs["hinf_method"] = res_modal[next(iter(res_modal))].hinf_method
     ds.attrs["levels"] = ",".join(levels)
     return ds

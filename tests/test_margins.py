@@ -143,9 +143,45 @@ def test_real_blocks_model_drops_truncation_channels():
     np.testing.assert_allclose(frequency_samples(Mr, w), frequency_samples(plain.M, w), rtol=1e-9, atol=1e-14)
 
 
-def test_shared_certificates_match_the_per_frequency_lmi_bound():
-    """The peak of the screened bound is within 1 % of the per-frequency D-G LMI bisection
-    on the same grid, and the guaranteed margin stays below the destabilising scale."""
+def _rank_one_mu(u, v, kinds):
+    """mu of the rank-one ``u v^H`` for scalar blocks (Chen, Fan & Nett 1994; the D-G bound is exact):
+    ``min_x sum_real |Re z_i + x Im z_i| + sqrt(1 + x^2) sum_complex |z_i|``, ``z_i = u_i conj(v_i)``,
+    minimised at a breakpoint ``x = -Re z_i / Im z_i`` of a real term (or at x = 0)."""
+    z = u * np.conj(v)
+    real = np.array([k == "real" for k in kinds])
+
+    def f(x):
+        return np.abs(z.real[real] + x * z.imag[real]).sum() + np.sqrt(1 + x**2) * np.abs(z[~real]).sum()
+
+    xs = np.concatenate([[0.0], -z.real[real] / z.imag[real]])
+    if (~real).any():  # the smooth part can move the minimum off the breakpoints
+        from scipy.optimize import minimize_scalar
+
+        xs = np.append(xs, minimize_scalar(f, bounds=(-1e3, 1e3), method="bounded", options={"xatol": 1e-12}).x)
+    return min(f(x) for x in xs)
+
+
+@pytest.mark.parametrize("kinds", [("real", "real", "real"), ("real", "complex", "real")])
+def test_lmi_bound_equals_rank_one_closed_form(kinds):
+    """On rank-one matrices the D-G bound is mu, known in closed form: the cone program solved
+    directly (no modelling layer) finds it, per frequency and as a peak over frequencies."""
+    rng = np.random.default_rng(3)
+    us = rng.standard_normal((6, 3)) + 1j * rng.standard_normal((6, 3))
+    vs = rng.standard_normal((6, 3)) + 1j * rng.standard_normal((6, 3))
+    Ms = np.einsum("ki,kj->kij", us, vs.conj())
+    exact = np.array([_rank_one_mu(u, v, kinds) for u, v in zip(us, vs)])
+    blocks = [(k, 1) for k in kinds]
+    per = mu.mu_upper_bound(Ms[:2], blocks, rtol=1e-3)
+    assert np.all(per >= exact[:2] * (1 - 1e-9)) and np.all(per <= exact[:2] * (1 + 2e-3))
+    peak, k, levels = mu.mu_peak_bound(Ms, blocks, rtol=1e-3)
+    assert np.all(levels >= exact * (1 - 1e-9))          # every level is a valid bound
+    assert k == int(np.argmax(exact)) and exact.max() <= peak <= exact.max() * (1 + 2e-3)
+
+
+def test_peak_bound_matches_the_per_frequency_lmi_bound():
+    """The best-first peak over a closed loop's frequency samples is within 1 % of the
+    per-frequency D-G LMI bisection on the same samples, and the guaranteed margin stays
+    below the destabilising scale."""
     base = ModalData(np.array([6.0, 38.0, 110.0]), np.array([0.01, 0.01, 0.03]),
                      np.array([2e-3, -4e-3, 1e-3]), np.array([0.015, 0.015, 0.014]),
                      np.array([0.015, 0.015, 0.015]), np.array([50.0, 180.0, 300.0]))
@@ -154,13 +190,17 @@ def test_shared_certificates_match_the_per_frequency_lmi_bound():
                         base.c_output[:2], base.c_sensor[:2], rw, rz)
     K = control.ss([[0.0, 1.0], [-36.0, -8.0]], [[0.0], [1.0]], [[0.0, -20.0]], [[0.1]])
     cl = margins.uncertain_closed_loop(unc.M, unc.n_delta, K, extra=modal_state_space(base, [2]))
-    res = margins.robust_stability_margin(cl, blocks_of(unc), np.geomspace(1, 300, 30), search_k_max=0.99 / rz)
-    q = unc.n_delta
+    res = margins.robust_stability_margin(cl, blocks_of(unc), np.geomspace(1, 300, 12), search_k_max=0.99 / rz,
+                                          refine_points=5, search_samples=40)
+    assert res.destabilizing_scale >= res.guaranteed_margin
     from piezofgm.models import simulation
 
+    q = unc.n_delta
     sub = control.ss(cl.A, np.asarray(cl.B)[:, :q], np.asarray(cl.C)[:q], np.asarray(cl.D)[:q, :q])
-    Mw = np.moveaxis(simulation.frequency_samples(sub, res.w), -1, 0)
+    w = np.concatenate([np.geomspace(1, 300, 8), res.w_peak * (1 + np.linspace(-0.02, 0.02, 5))])
+    Mw = np.moveaxis(simulation.frequency_samples(sub, w), -1, 0)
     dense = mu.mu_upper_bound(Mw, blocks_of(unc), rtol=1e-3)
-    assert res.mu_peak >= dense.max() * (1 - 1e-2)
-    assert res.mu_peak <= dense.max() * (1 + 1e-2)
-    assert res.destabilizing_scale >= res.guaranteed_margin
+    peak, k, levels = mu.mu_peak_bound(Mw, blocks_of(unc), rtol=1e-3)
+    assert dense.max() * (1 - 1e-2) <= peak <= dense.max() * (1 + 1e-2)
+    assert levels[int(np.argmax(dense))] >= dense.max() * (1 - 1e-2)
+    assert res.mu_peak >= peak * (1 - 1e-2)   # the margin's grid holds these frequencies' peak

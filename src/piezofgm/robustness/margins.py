@@ -232,7 +232,9 @@ def destabilizing_search(
     lo = np.zeros(dirs.shape[0])
     for k in ks:  # scan (batched over the directions not yet destabilised)
         todo = ~np.isfinite(first)
-        if not todo.any():
+        # the refined directions are the earliest destabilised: once there are refine_best of
+        # them, directions destabilised later in the scan cannot be among them
+        if not todo.any() or np.count_nonzero(~todo) >= int(refine_best):
             break
         u = np.zeros(dirs.shape[0], dtype=bool)
         u[todo] = unstable(np.full(todo.sum(), k), dirs[todo])

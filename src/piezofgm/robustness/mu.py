@@ -21,7 +21,6 @@ reads, such as ``(kind, size)`` pairs); real blocks are repeated scalars.
 
 from __future__ import annotations
 
-import warnings
 from typing import Sequence
 
 import numpy as np
@@ -106,6 +105,7 @@ def _real_embed(H: NDArray) -> NDArray:
 #: tolerances suffice because every certificate is verified independently; one
 #: thread (the LMIs are small, and pipeline jobs run in parallel).
 _CLARABEL_OPTIONS = {
+    "verbose": False,
     "chordal_decomposition_enable": False,
     "max_threads": 1,
     "tol_gap_abs": 1e-7,
@@ -114,34 +114,90 @@ _CLARABEL_OPTIONS = {
 }
 
 
+def _svec_index(n: int) -> tuple[NDArray, NDArray, NDArray]:
+    """Rows, columns and weights of Clarabel's vectorised PSD triangle of an ``n x n`` matrix.
+
+    The upper triangle column by column, off-diagonal entries scaled by
+    ``sqrt(2)`` (so that the inner product of two vectors is the trace inner
+    product of the matrices).
+    """
+    jj, ii = np.triu_indices(n)[::-1]
+    order = np.lexsort((ii, jj))
+    ii, jj = ii[order], jj[order]
+    return ii, jj, np.where(ii == jj, 1.0, np.sqrt(2.0))
+
+
 class _MuLMI:
-    """Parametrised LMI of the D-G bound (compiled once, solved many times)."""
+    """The D-G bound's LMI as a Clarabel cone program (assembled once, solved many times).
+
+    Variables ``z = [x, t]`` (``x`` the real coefficients of ``D`` and ``G``
+    in the bases of :func:`_hermitian_basis`); minimise ``t`` subject to
+    ``sum_k x_k F_k(M, beta) <= t I`` (real embedding) and, per block,
+    ``I <= D_k <= bound I``, ``-bound I <= G_k <= bound I``. Only the columns
+    of the first cone depend on ``(M, beta)``; the rest is built here.
+    """
 
     def __init__(self, blocks: UncertaintyStructure, bound: float):
-        import cvxpy as cp
+        import scipy.sparse as sparse
 
         self.blocks = blocks
         self.n = sum(b.size for b in blocks)
         self.Db, self.Gb, Dloc, Gloc = _hermitian_basis(blocks)
         nd, ng = len(self.Db), len(self.Gb)
         self.nd, self.ng = nd, ng
+        nz = nd + ng + 1
         N = 2 * self.n
-        self.Fp = [cp.Parameter((N, N)) for _ in range(nd + ng)]
-        self.x = cp.Variable(nd + ng)
-        self.t = cp.Variable()
-        F = sum(self.x[k] * self.Fp[k] for k in range(nd + ng))
-        cons = [F << self.t * np.eye(N)]
-        # per-block bounds I <= D_k <= bound I, -bound I <= G_k <= bound I
+        self._sv = _svec_index(N)
+        m0 = self._sv[0].size
+        rows, bs, cones = [], [], []  # constant cones: a block of A (rows x nz) and b each
+
+        def cone(cols: dict, b: NDArray, size: int) -> None:
+            ii, jj, wt = _svec_index(size)
+            Ab = np.zeros((ii.size, nz))
+            for k, E in cols.items():
+                Ab[:, k] = -E[ii, jj] * wt
+            rows.append(Ab)
+            bs.append(b[ii, jj] * wt)
+            cones.append(size)
+
         for ib, b in enumerate(blocks):
-            I2 = np.eye(2 * b.size)
-            Dk = sum(self.x[k] * _real_embed(E) for k, (jb, E) in enumerate(Dloc) if jb == ib)
-            cons += [Dk >> I2, Dk << bound * I2]
-            gk = [(k, E) for k, (jb, E) in enumerate(Gloc) if jb == ib]
+            r2 = 2 * b.size
+            I2 = np.eye(r2)
+            dk = {k: _real_embed(E) for k, (jb, E) in enumerate(Dloc) if jb == ib}
+            cone(dk, -I2, r2)                                        # D_k - I >= 0
+            cone({k: -E for k, E in dk.items()}, bound * I2, r2)     # bound I - D_k >= 0
+            gk = {nd + k: _real_embed(E) for k, (jb, E) in enumerate(Gloc) if jb == ib}
             if gk:
-                Gk = sum(self.x[nd + k] * _real_embed(E) for k, E in gk)
-                cons += [Gk << bound * I2, Gk >> -bound * I2]
-        self.prob = cp.Problem(cp.Minimize(self.t), cons)
+                cone({k: -E for k, E in gk.items()}, bound * I2, r2)  # bound I - G_k >= 0
+                cone(gk, bound * I2, r2)                             # G_k + bound I >= 0
+        ii, jj, wt = self._sv
+        self._A_fixed = np.vstack(rows)
+        self._t_col = (np.eye(N)[ii, jj] * wt)[:, None]  # column of t in the first cone: -(-I)
+        self._b = np.concatenate([np.zeros(m0)] + bs)
+        self._cones = [N] + cones
+        self._q = np.zeros(nz)
+        self._q[-1] = 1.0
+        self._P = sparse.csc_matrix((nz, nz))
+        self._sparse = sparse
         self._cache: list[NDArray] = []
+
+    def _solve(self, M: NDArray, beta: float) -> NDArray | None:
+        """Coefficients ``x`` minimising the largest eigenvalue of the LMI at ``(M, beta)`` (None on failure)."""
+        import clarabel
+
+        ii, jj, wt = self._sv
+        F = np.stack(self.coefficient_matrices(M, beta), axis=-1)  # (N, N, nd + ng)
+        top = np.hstack([F[ii, jj] * wt[:, None], -self._t_col])    # s = t svec(I) - sum_k x_k svec(F_k)
+        A = self._sparse.csc_matrix(np.vstack([top, self._A_fixed]))
+        settings = clarabel.DefaultSettings()
+        for k, v in _CLARABEL_OPTIONS.items():
+            setattr(settings, k, v)
+        cones = [clarabel.PSDTriangleConeT(c) for c in self._cones]
+        sol = clarabel.DefaultSolver(self._P, self._q, A, self._b, cones, settings).solve()
+        if str(sol.status) not in ("Solved", "AlmostSolved"):
+            return None
+        x = np.asarray(sol.x, dtype=float)[:-1]
+        return x if np.all(np.isfinite(x)) else None
 
     def coefficient_matrices(self, M: NDArray, beta: float) -> list[NDArray]:
         Mh = M.conj().T
@@ -207,8 +263,6 @@ class _MuLMI:
         is returned with ``False``: it certifies the level
         :func:`scaled_bounds` gives.
         """
-        import cvxpy as cp
-
         scale = np.linalg.norm(M, 2)
         if scale == 0:
             return True, None
@@ -220,18 +274,9 @@ class _MuLMI:
         xb = self._balanced(Mn)
         if self._check(Mn, bn, xb):
             return True, self.scalings(xb, scale)
-        Fk = self.coefficient_matrices(Mn, bn)
-        for p, v in zip(self.Fp, Fk):
-            p.value = 0.5 * (v + v.T)
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                self.prob.solve(solver=cp.CLARABEL, warm_start=False, **_CLARABEL_OPTIONS)
-        except cp.error.SolverError:
+        x = self._solve(Mn, bn)
+        if x is None:
             return False, None
-        if self.x.value is None or self.prob.status not in ("optimal", "optimal_inaccurate"):
-            return False, None
-        x = np.asarray(self.x.value, dtype=float)
         DG = self.scalings(x, scale)
         if not self._check(Mn, bn, x):
             return False, DG  # not a certificate at beta, but one at some higher level
@@ -290,7 +335,7 @@ def scaled_bounds(Ms: NDArray, D: NDArray, G: NDArray) -> NDArray[np.float64]:
     return np.sqrt(np.maximum(np.linalg.eigvalsh(A).max(axis=-1), 0.0))
 
 
-def certifies(Ms: NDArray, beta: float, D: NDArray, G: NDArray) -> NDArray[np.bool_]:
+def certifies(Ms: NDArray, beta: float | NDArray, D: NDArray, G: NDArray) -> NDArray[np.bool_]:
     """Whether the scalings ``(D, G)`` prove ``mu(M_k) < beta`` for each ``M_k``.
 
     The test of the D-G bound, by eigenvalues: ``D > 0`` and
@@ -300,7 +345,8 @@ def certifies(Ms: NDArray, beta: float, D: NDArray, G: NDArray) -> NDArray[np.bo
     Parameters
     ----------
     Ms : ndarray, complex, shape (nw, q, q)
-    beta : float
+    beta : float or ndarray, shape (nw,)
+        The level (one, or one per frequency).
     D, G : ndarray, complex, shape (q, q)
         Hermitian scalings commuting with the structure.
 
@@ -319,10 +365,11 @@ def certifies(Ms: NDArray, beta: float, D: NDArray, G: NDArray) -> NDArray[np.bo
     if np.linalg.eigvalsh(0.5 * (D + D.conj().T)).min() <= 0:
         return np.zeros(Ms.shape[0], dtype=bool)
     Mh = np.conj(np.swapaxes(Ms, -1, -2))
-    H = Mh @ D @ Ms + 1j * (G @ Ms - Mh @ G) - beta**2 * D
+    b2 = np.asarray(beta, dtype=float) ** 2
+    H = Mh @ D @ Ms + 1j * (G @ Ms - Mh @ G) - np.reshape(b2, (-1, 1, 1)) * D
     H = 0.5 * (H + np.conj(np.swapaxes(H, -1, -2)))
     # strictly negative beyond rounding (relative to the scale of the terms)
-    tol = 1e-10 * beta**2 * np.linalg.norm(D, 2)
+    tol = 1e-10 * b2 * np.linalg.norm(D, 2)
     return np.linalg.eigvalsh(H).max(axis=-1) < -tol
 
 
@@ -433,48 +480,17 @@ def regularize(M: NDArray, blocks: UncertaintyStructure | Sequence, epsilon: flo
     return M_aug, bl + extra
 
 
-def _raise_level(lmi: _MuLMI, M: NDArray, lo: float, hi: float, rtol: float) -> tuple[float, tuple | None]:
-    """Smallest level certified at ``M`` (to ``rtol``) in ``(lo, hi]``: ``lo`` failed, ``hi`` holds.
+def _share(Ms: NDArray, DG: tuple[NDArray, NDArray], ub: NDArray) -> None:
+    """Lower ``ub`` (in place) to the level the certificate ``DG`` proves at each frequency.
 
-    Probes just above ``lo`` first (a new peak is usually close to the old
-    level), tightens ``hi`` to the level each LMI solution certifies
-    (:func:`scaled_bounds`, verified by :func:`certifies`), tests just below
-    ``hi`` when that jumped, and bisects otherwise.
+    The level is the pencil value of :func:`scaled_bounds` (raised by 1e-6 for
+    rounding); it is taken only where :func:`certifies` confirms it.
     """
-    DG = None
-
-    def tighten(cert, hi):
-        if cert is None:
-            return hi, False
-        b = float(scaled_bounds(M[None], *cert)[0]) * (1.0 + 1e-6)
-        if b < hi and certifies(M[None], b, *cert)[0]:
-            return b, True
-        return hi, False
-
-    for f in (1.02, 1.1, 1.5):  # expanding probe above the failed level
-        if lo <= 0 or lo * f >= hi:
-            break
-        ok, cert = lmi.certified(M, lo * f)
-        if ok:
-            hi, DG = lo * f, cert
-        hi, got = tighten(cert, hi)
-        DG = cert if got else DG
-        if ok:
-            break
-        lo = lo * f
-    greedy = DG is not None
-    while hi - lo > rtol * hi:
-        mid = max(hi * (1.0 - 0.999 * rtol), 0.5 * (lo + hi)) if greedy else 0.5 * (lo + hi)
-        ok, cert = lmi.certified(M, mid)
-        if ok:
-            hi, DG = mid, cert
-        else:
-            lo = mid
-        old = hi
-        hi, got = tighten(cert, hi)
-        DG = cert if got else DG
-        greedy = got and hi < old * (1.0 - 5.0 * rtol)
-    return hi, DG
+    b = scaled_bounds(Ms, *DG) * (1.0 + 1e-6)
+    better = np.flatnonzero(b < ub)
+    if better.size:
+        ok = certifies(Ms[better], b[better], *DG)
+        ub[better[ok]] = b[better[ok]]
 
 
 def mu_peak_bound(
@@ -483,13 +499,19 @@ def mu_peak_bound(
 ) -> tuple[float, int, NDArray[np.float64]]:
     """Certified upper bound of ``max_k mu(M_k)`` over frequency samples.
 
-    The frequencies are visited in decreasing order of ``sigma_max``; at each
-    not yet covered, one LMI checks the current level and a bisection raises
-    it only where it fails. Every certificate ``(D, G)`` found is then tested
-    (by eigenvalues, :func:`certifies`) at all frequencies still to visit:
-    those it proves below the current level need no LMI of their own. The
-    bound is the same D-G bound at every frequency as a per-frequency LMI
-    (a frequency is covered only by a verified certificate at the level).
+    A best-first search over the frequencies. Each frequency keeps a
+    certified upper bound ``ub_k`` (the level a verified scaling certificate
+    proves there; ``sigma_max`` to start) and a lower bound ``lb_k`` of its
+    D-G bound (a level at which the LMI had no solution). Each step works on
+    the frequency of the largest ``ub_k``: if it is not known to lie above
+    the best lower bound ``LB`` found so far, one LMI at ``(1 + rtol) LB``
+    decides whether it does; otherwise the frequency leads, and the LMI
+    bisects its bracket ``[lb_k, ub_k]``. Every certificate found is
+    shared: it lowers ``ub`` wherever it proves a lower level (by
+    eigenvalues, :func:`certifies`). The search stops when no ``ub_k``
+    exceeds ``(1 + rtol) LB`` (or ``level``): the peak is then the D-G
+    bound's peak on the samples to ``rtol``, and only the frequencies that
+    could hold the peak were bisected.
 
     Parameters
     ----------
@@ -511,8 +533,8 @@ def mu_peak_bound(
     k_peak : int
         Index of the frequency that sets it (-1 if none exceeds ``level``).
     levels : ndarray, shape (nw,)
-        A certified upper bound of ``mu(M_k)`` at each frequency (tight where
-        a bisection ran, otherwise the level that was certified there).
+        A certified upper bound of ``mu(M_k)`` at each frequency (tight to
+        ``rtol`` where it is the peak; elsewhere at most ``max(peak, level)``).
 
     Examples
     --------
@@ -526,37 +548,34 @@ def mu_peak_bound(
     bl = structure_of(blocks)
     lmi = _lmi_for(bl, scaling_bound)
     smax = np.linalg.norm(Ms, 2, axis=(1, 2))
-    ub = smax * (1.0 + 1e-9)  # best level known to be certifiable at each frequency (D = I, G = 0)
-    levels = ub.copy()
+    ub = smax * (1.0 + 1e-9)  # D = I, G = 0 certifies any beta > sigma_max
+    lb = np.zeros_like(ub)
     level = float(level)
-    k_peak = -1 if level > 0 else int(np.argmax(smax))
-    covered = smax <= level
-    levels[covered] = np.minimum(levels[covered], level)
-    while not covered.all():
-        k = int(np.flatnonzero(~covered)[np.argmax(ub[~covered])])  # the worst frequency left
-        DG, ok = None, False
-        if level > 0:
-            ok, DG = lmi.certified(Ms[k], level)
-            if ok:
-                levels[k] = level
-        if not ok:
-            lo, hi = level, ub[k]
-            if level == 0:
-                floor = 1e-6 * smax[k]
-                ok, DG = lmi.certified(Ms[k], floor)
-                hi, lo = (floor, lo) if ok else (hi, floor)
-            if not ok:
-                hi, DG = _raise_level(lmi, Ms[k], lo, hi, rtol)
-            levels[k] = hi
-            if hi > level:
-                level, k_peak = hi, int(k)
-        covered[k] = True
-        if DG is not None:  # share the certificate with the frequencies still to visit
-            todo = np.flatnonzero(~covered)
-            if todo.size:
-                hit = todo[certifies(Ms[todo], level, *DG)]
-                covered[hit] = True
-                levels[hit] = level
-                rest = np.flatnonzero(~covered)
-                ub[rest] = np.minimum(ub[rest], scaled_bounds(Ms[rest], *DG) * (1.0 + 1e-6))
-    return float(level), k_peak, levels
+    LB, greedy = 0.0, -1  # best lower bound; frequency whose last step tightened a lot
+    for _ in range(64 * ub.size + 64):
+        target = max(level, (1.0 + rtol) * LB)
+        k = int(np.argmax(ub))
+        if ub[k] <= target:
+            break
+        lo = max(lb[k], LB, level)  # below this the frequency cannot raise the peak
+        if lo == 0.0:
+            beta = 1e-6 * smax[k]  # real mu is often ~0
+        elif level > 0 and lb[k] < level:
+            beta = level  # one LMI: is this frequency below the level certified elsewhere?
+        else:
+            mid = 0.5 * (lo + ub[k])
+            beta = max(ub[k] * (1.0 - 0.999 * rtol), mid) if greedy == k else mid
+            beta = max(beta, target)
+        ok, DG = lmi.certified(Ms[k], beta)
+        old = ub[k]
+        if ok:
+            ub[k] = min(ub[k], beta)
+        else:
+            lb[k] = max(lb[k], beta)
+            LB = max(LB, lb[k])
+        if DG is not None:
+            _share(Ms, DG, ub)
+        greedy = k if ok and ub[k] < min(old, beta) * (1.0 - 5.0 * rtol) else -1
+    peak = float(max(ub.max(), level))
+    k_peak = int(np.argmax(ub)) if ub.max() > level else -1
+    return peak, k_peak, ub

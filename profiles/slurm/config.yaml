@@ -39,17 +39,15 @@ set-resources:
     runtime: 20
     mem_mb: 4000
 
-# Stages that take seconds per case are submitted together: one SLURM job
-# for up to N independent jobs of a group instead of one per n (the modal
-# database, the reductions) or per figure.
+# No rule of a scope (a {scope} wildcard: the paper case's results/ or a
+# scenario's results/scenarios/<name>/) is in a job group: every scenario's
+# jobs are their own SLURM submissions, so that a scenario's failure or rerun
+# touches its own submissions only. Only the paper case's Figs. 1-4 (one job
+# each, seconds) are submitted together.
 groups:
-  modal: modal_per_n
-  reduction: reduction_per_n
   figure_fig01: figures
   figure_fig02: figures
   figure_fig03: figures
   figure_fig04: figures
 group-components:
-  modal_per_n: 10
-  reduction_per_n: 10
   figures: 12

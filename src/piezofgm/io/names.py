@@ -286,6 +286,10 @@ class Lqr:
     OPEN_LOOP_SETTLING_TIME = Var("open_loop_settling_time", "s",
                                   "settling time of the uncontrolled full model from its modal poles "
                                   "(limit of the LQR settling time as R -> inf)")
+    IMPULSE = Var("impulse", "N s", "impulse of the tip force of the responses (loads.impulse, or computed "
+                                    "by loads.impulse_match)")
+    IMPULSE_MATCHED_TO = Var("impulse_matched_to", "1", "design whose peak voltage loads.impulse_match sets "
+                                                        "(empty: loads.impulse)")
     N = N
     WEIGHT = Var("weight", "1", "LQR weight label")
     CONTROLLER = Var("controller", "1", "LQR / LQG design")

@@ -26,12 +26,14 @@ from numpy.typing import NDArray
 
 from piezofgm.beam.modal import ModalData, ModalResult
 from piezofgm.io import artifacts
+from piezofgm.io.names import Lqr
 from piezofgm.models import metrics, simulation
 from piezofgm.models.statespace import statespace_to_dataset
 from piezofgm.robustness import montecarlo as mc
 from piezofgm.synthesis import lqr as lq
 
-__all__ = ["R_BOUNDS", "R_POINTS", "R_LOG_TOL", "match_weights", "open_loop_settling_limit", "compare_lqr"]
+__all__ = ["R_BOUNDS", "R_POINTS", "R_LOG_TOL", "match_weights", "open_loop_settling_limit", "compare_lqr",
+           "impulse_design", "matched_impulse", "recorded_impulse"]
 
 #: Interval of the log-spaced scan of the matched weights (1/V^2).
 R_BOUNDS = (1e-20, 1e6)
@@ -276,6 +278,104 @@ def _dataset(full: _FullModel, y_rob: NDArray, targets: tuple[float, float, floa
     return ds
 
 
+def impulse_design(weights: Mapping[str, float], controller: str) -> str:
+    """The LQR design whose peak voltage ``loads.impulse_match`` sets.
+
+    Parameters
+    ----------
+    weights : mapping
+        ``label -> R`` of the case's designs, in their order.
+    controller : str
+        ``smaller_R``: the smaller weight of the pair of Figs. 11-12 (the
+        first two labels other than ``R_common``: ``R_settling`` and
+        ``R_voltage`` when matched, the first two of ``lqr.R`` when given);
+        otherwise a weight label.
+
+    Returns
+    -------
+    str
+        ``lqr_<label>``.
+
+    Examples
+    --------
+    >>> impulse_design({"R_settling": 2e-5, "R_voltage": 1e-3, "R_common": 1e-9}, "smaller_R")
+    'lqr_R_settling'
+    >>> impulse_design({"R_settling": 2e-5, "R_voltage": 1e-3}, "R_voltage")
+    'lqr_R_voltage'
+    """
+    if controller == "smaller_R":
+        pair = [lb for lb in weights if lb != "R_common"][:2]
+        return f"lqr_{min(pair, key=lambda lb: weights[lb])}"
+    if controller not in weights:
+        raise ValueError(f"loads.impulse_match.controller {controller!r} is not one of the designs "
+                         f"{', '.join(weights)}")
+    return f"lqr_{controller}"
+
+
+def matched_impulse(modal: ModalResult, controller, peak_voltage: float, *, t: NDArray,
+                    case: str = "lqr") -> float:
+    """The impulse of the tip force at which a controller's peak voltage on the full-order model is ``peak_voltage``.
+
+    The closed loop is linear, so the voltage scales with the impulse: the
+    result is ``peak_voltage`` over the peak ``|V|`` of the response to a
+    unit impulse (on the time grid ``t``).
+
+    Parameters
+    ----------
+    modal : ModalResult
+        The case (full-order model).
+    controller : ndarray or control.StateSpace
+        An LQR gain on the reduced modal state or a dynamic controller, as
+        :func:`piezofgm.robustness.montecarlo.close_loops` takes.
+    peak_voltage : float
+        Target peak ``|V|`` (V).
+    t : ndarray
+        Time grid of the response (s).
+    case : str, optional
+        Case label of the error message.
+
+    Returns
+    -------
+    float
+        The impulse (N s).
+
+    Raises
+    ------
+    RuntimeError
+        If the closed loop is unstable or the voltage stays zero.
+
+    Examples
+    --------
+    >>> import piezofgm
+    >>> modal = piezofgm.modal_analysis({"beam": {"elements": 8}}, 2.0)
+    >>> red = modal.truncate(2).data()
+    >>> K, _ = lq.modal_lqr(red.omega, red.zeta, red.b_actuator, 1e-4)   # V = -K x_r
+    >>> t = np.arange(0, 20.0, 0.01)
+    >>> x = matched_impulse(modal, K, 344.0, t=t)
+    >>> peak = float(np.abs(_FullModel(modal, t, x, 0.02).response(K)[1]).max())
+    >>> round(peak, 6)
+    344.0
+    """
+    y = _FullModel(modal, t, 1.0, 0.02).response(controller)
+    if y is None:
+        raise RuntimeError(f"{case}: loads.impulse_match: the design does not stabilise the full-order model")
+    unit_peak = float(metrics.peak(y[1]))
+    if not unit_peak > 0:
+        raise RuntimeError(f"{case}: loads.impulse_match: the design's voltage is zero")
+    return float(peak_voltage) / unit_peak
+
+
+def recorded_impulse(ds: xr.Dataset) -> float:
+    """The impulse (N s) of an lqr artifact's responses: ``loads.impulse`` or the one ``loads.impulse_match`` set.
+
+    Examples
+    --------
+    >>> recorded_impulse(xr.Dataset({"impulse": 2.5}))
+    2.5
+    """
+    return float(ds[Lqr.IMPULSE])
+
+
 def compare_lqr(modal: ModalResult, robust: control.StateSpace | NDArray, params: Mapping[str, Any],
                 *, log: logging.Logger | None = None) -> xr.Dataset:
     """LQR and LQG designs of one case and their nominal responses on the full-order model.
@@ -295,7 +395,10 @@ def compare_lqr(modal: ModalResult, robust: control.StateSpace | NDArray, params
         ``observer``, ``common_settling_time`` for ``selection: matched``
         and ``R`` for ``selection: given``), ``simulation``
         (``t_end``, ``dt``, ``settling_band``), ``modes`` (reduced modes),
-        ``impulse`` (N s).
+        ``impulse`` (N s) and optionally ``impulse_match`` (``loads.impulse_match``:
+        ``None``, or ``peak_voltage`` and ``controller``, when the impulse is
+        :func:`matched_impulse` of the design :func:`impulse_design` names
+        and ``impulse`` is not used).
     log : logging.Logger, optional
         Where the designs are reported (default: the ``piezofgm.stage`` logger).
 
@@ -306,7 +409,8 @@ def compare_lqr(modal: ModalResult, robust: control.StateSpace | NDArray, params
         LQR ``gain``, the LQG controllers ``Klqg_<label>_*``, and the
         responses ``response_y``, ``response_V`` with their metrics over
         ``controller_all`` (``robust`` first, then ``lqr_<label>``,
-        ``lqg_<label>``).
+        ``lqg_<label>``), the ``impulse`` of the responses and the design
+        ``impulse_matched_to`` (empty without ``impulse_match``).
 
     Raises
     ------
@@ -334,7 +438,10 @@ def compare_lqr(modal: ModalResult, robust: control.StateSpace | NDArray, params
     modes = int(params["modes"])
     dt = float(sim["dt"])
     t = np.arange(int(round(float(sim["t_end"]) / dt)) + 1) * dt
-    full = _FullModel(modal, t, float(params["impulse"]), float(sim["settling_band"]))
+    match = params.get("impulse_match")
+    # with impulse_match the weights are found at a unit impulse: settling times and voltage
+    # ratios do not depend on it (linear loop), the responses are then simulated at the match
+    full = _FullModel(modal, t, 1.0 if match else float(params["impulse"]), float(sim["settling_band"]))
     red = modal.truncate(modes).data()
     y_rob = full.response(robust)
     if y_rob is None:
@@ -359,6 +466,17 @@ def compare_lqr(modal: ModalResult, robust: control.StateSpace | NDArray, params
         matched = {label: 0 for label in weights}
         ts_common = np.nan
     controllers = _designs(red, weights, lp, case)
-    return _dataset(full, y_rob, (ts_rob, pv_rob, ts_common, ts_open), weights, matched, controllers, modes,
-                    float(modal.n), log, case)
+    matched_to = ""
+    if match:
+        matched_to = impulse_design(weights, match["controller"])
+        impulse = matched_impulse(modal, controllers[matched_to], float(match["peak_voltage"]), t=t, case=case)
+        log.info("%s: impulse %.6g N s gives %s a peak voltage of %g V (loads.impulse_match)", case, impulse,
+                 matched_to, float(match["peak_voltage"]))
+        full = _FullModel(modal, t, impulse, full.band)
+        y_rob = full.response(robust)
+        ts_rob, pv_rob = full.settling_and_peak_V(y_rob)
+    ds = _dataset(full, y_rob, (ts_rob, pv_rob, ts_common, ts_open), weights, matched, controllers, modes,
+                  float(modal.n), log, case)
+    return ds.assign({Lqr.IMPULSE: Lqr.IMPULSE.variable((), full.impulse),
+                      Lqr.IMPULSE_MATCHED_TO: Lqr.IMPULSE_MATCHED_TO.variable((), matched_to)})
 

@@ -153,22 +153,16 @@ def lqr_keys(cfg):
     return {k: lqr[k] for k in keys}
 
 
-# The config sections a finite-element solve of a material sample uses.
 def physics_params(cfg):
+    """The config sections a finite-element solve of a material sample uses: the
+    piezo section without piezo.max_field (a limit of the claims only), the
+    damping keys of the configured method, the load and output positions."""
+    loads = {k: cfg["loads"][k] for k in ("disturbance_position", "output_position")}
     return {
         "beam": cfg["beam"],
-        "piezo": piezo_params(
-            cfg
-        ),  # without piezo.max_field, a limit of the claims only
-        "damping": damping_params(
-            cfg
-        ),  # the keys of the configured damping method only
-        "loads": {
-            k: v
-            for k, v in cfg["loads"].items()
-            if k not in ("impulse", "impulse_match")
-        },
-        "modal": {"shape_points": cfg["modal"]["shape_points"]},
+        "piezo": piezo_params(cfg),
+        "damping": damping_params(cfg),
+        "loads": loads,
     }
 
 

@@ -24,12 +24,7 @@ rule montecarlo:
         montecarlo=scoped(
             lambda c: {k: v for k, v in c["montecarlo"].items() if k != "margin"}
         ),
-        simulation=scoped(
-            lambda c: {
-                k: c["simulation"][k]
-                for k in ("t_end", "dt", "w_min", "w_max", "settling_band")
-            }
-        ),
+        simulation=scoped(lambda c: {k: c["simulation"][k] for k in ("t_end", "dt")}),
         reduction=scoped(
             lambda c: {
                 "modes": c["reduction"]["modes"],

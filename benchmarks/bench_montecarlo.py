@@ -28,7 +28,7 @@ needed) or, with ``--controller FILE``, the ``K`` of a synthesis artifact.
 
 Usage::
 
-    python benchmarks/bench_montecarlo.py [--n 2] [--samples 1000] [--reference 50] [--controller FILE]
+    python benchmarks/bench_montecarlo.py [--n 2] [--samples 1000] [--reference 50] [--controller FILE] [--tag _robust]
 
 Writes benchmarks/out/montecarlo.md and .json (``--tag`` names them).
 """

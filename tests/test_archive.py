@@ -63,6 +63,18 @@ def test_mixed_values_of_one_key_are_refused_naming_key_and_artifacts(archive, t
     assert not (tmp_path / "out").exists()
 
 
+def test_a_scenario_records_its_own_configuration_apart(archive, tmp_path):
+    results = _results(tmp_path, modes_b=2)
+    _artifact(results / "scenarios" / "four" / "closedloop" / "b.nc", {
+        "modes": 4, "dt": 0.05, "config_paths": {"modes": "reduction.modes", "dt": "simulation.dt"}})
+    path = archive.create(results, tmp_path / "out")
+    with __import__("tarfile").open(path) as tar:
+        resolved = json.loads(tar.extractfile("config/config.resolved.json").read())
+    assert resolved["reduction"]["modes"] == 2
+    assert resolved["scenario_configs"] == {"four": {"reduction": {"modes": 4}, "simulation": {"dt": 0.05}}}
+    assert archive.verify(path) == []
+
+
 def test_an_artifact_without_a_record_is_refused(archive, tmp_path):
     results = _results(tmp_path, modes_b=2)
     import netCDF4

@@ -126,11 +126,22 @@ def _leaves(tree: dict, prefix: str = "") -> dict[str, object]:
     return out
 
 
+SCENARIO_RECORDS = "scenario_configs"
+
+
+def _scenario_of(name: str) -> str | None:
+    """The scenario of an archived file ``results/scenarios/<scenario>/...``; None for the paper case."""
+    parts = name.split("/")
+    return parts[2] if len(parts) > 3 and parts[:2] == ["results", "scenarios"] else None
+
+
 def gathered_config(files: dict[str, bytes]) -> dict:
     """The union of the configuration records of the artifacts among ``files`` ({name: bytes}).
 
-    Raises ArchiveError naming every key two artifacts used with different
-    values, and the artifacts.
+    A scenario's artifacts (``results/scenarios/<name>/``) record that
+    scenario's configuration: their records are gathered apart, under
+    ``scenario_configs.<name>``. Raises ArchiveError naming every key two
+    artifacts used with different values, and the artifacts.
     """
     values: dict[str, dict[str, list[str]]] = {}
     merged: dict = {}
@@ -138,6 +149,9 @@ def gathered_config(files: dict[str, bytes]) -> dict:
         used = _config_used(name, files[name])
         if used is None:
             continue
+        scenario = _scenario_of(name)
+        if scenario is not None:
+            used = {SCENARIO_RECORDS: {scenario: used}}
         for path, v in _leaves(used).items():
             values.setdefault(path, {}).setdefault(artifacts.config_json({"v": v}), []).append(name)
         merged = merge_config(merged, used)

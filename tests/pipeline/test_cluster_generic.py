@@ -23,6 +23,18 @@ def test_cluster_run_is_complete_and_up_to_date(cluster_run):
     assert len(outs) >= 3, "jobs did not go through the submit script"
 
 
+def test_cluster_run_builds_the_tiny_scenarios_from_their_own_submissions(cluster_run):
+    # tiny_config.yaml has two scenarios: each is built, and no submission holds jobs of both
+    names = ("uniform_low", "same")
+    for name in names:
+        assert (cluster_run / "results" / "scenarios" / name / "tables" / "claims.csv").is_file(), name
+    outs = [p.read_text() for p in (cluster_run / ".snakemake" / "local-cluster").glob("job*.out")]
+    per_scenario = {name: [t for t in outs if f"results/scenarios/{name}/" in t] for name in names}
+    for name in names:
+        assert len(per_scenario[name]) >= 10, f"{name}: {len(per_scenario[name])} submissions"
+    assert not [t for t in per_scenario["same"] if "results/scenarios/uniform_low/" in t]
+
+
 def test_undeclared_input_fails_in_the_sandbox(tmp_path):
     wd = tmp_path / "wf"
     (wd / "config").mkdir(parents=True)

@@ -30,16 +30,15 @@ figures:
   fig8_n: [2.0]
   fig10_n: [2.0]
 # Two tiny scenarios (they replace the default study's sections, see conftest.tiny_config):
-# uniform_low reads the damping and the effort weight otherwise; same overrides
+# uniform_low reads the damping (uniform 0.5 %) and the effort weight (1e-8) otherwise; same overrides
 # keys with the values they already have (its artifacts equal the paper case's in data).
 scenario_defaults:
   control: {n_values: [2.0]}
 scenario_grids: {}
 scenarios:
   uniform_low:
-    damping: {method: uniform, ratio: 0.002}
+    damping: {method: uniform, ratio: 0.005}   # at 0.2 % the robust LMI is infeasible (no controller)
     control: {effort_weight: 1.0e-8}
-    reduction: {error_bound: {grid_points: 16000}}  # 4000 points miss the sharp peaks at 0.2 %
   same:
     damping: {method: modal_ratios}
     control: {effort_weight: 1.0e-7}

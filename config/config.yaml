@@ -135,6 +135,7 @@ figures:
 # leaves unsaid, each built under results/scenarios/<name>/ by the same rules.
 scenario_defaults:            # under every scenario's own overrides (not the paper case)
   control: {n_values: [2.0]}  # control.n_reference only
+  montecarlo: {samples: 200, material_samples: 40}  # a fifth of the paper case's (the 5-minute budget of the study)
 
 scenario_grids:               # one scenario per point: <grid>_<key>=<value>...
   uniform:                    # uniform modal damping x effort weight (12 scenarios)

@@ -734,3 +734,4 @@ properties:
       control.n_reference only, with fewer Monte Carlo samples than the paper case.
     default:
       control: {n_values: [2.0]}
+      montecarlo: {samples: 200, material_samples: 40}

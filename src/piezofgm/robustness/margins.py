@@ -248,11 +248,15 @@ def destabilizing_search(
     idx = idx[np.argsort(first[idx], kind="stable")[: int(refine_best)]]
     a, b = lo[idx], first[idx]
     dd = dirs[idx]
+    live = np.ones(a.size, dtype=bool)
     for _ in range(int(iterations)):
-        mid = 0.5 * (a + b)
-        u = unstable(mid, dd)
-        b = np.where(u, mid, b)
-        a = np.where(u, a, mid)
+        # a direction stable up to a scale another destabilises at cannot be the smallest
+        live &= a < b.min()
+        i = np.flatnonzero(live)
+        mid = 0.5 * (a[i] + b[i])
+        u = unstable(mid, dd[i])
+        b[i] = np.where(u, mid, b[i])
+        a[i] = np.where(u, a[i], mid)
     j = int(np.argmin(b))
     return float(b[j]), dd[j] * b[j]
 

@@ -113,6 +113,12 @@ _CLARABEL_OPTIONS = {
     "tol_feas": 1e-7,
 }
 
+#: A solution whose largest eigenvalue ``t`` is within this fraction of the largest
+#: scaling coefficient of 0 did not decide feasibility: it is solved again at
+#: ``_TIGHT_TOL`` (scalings near the bound make the LMI badly scaled).
+_INCONCLUSIVE = 1e-7
+_TIGHT_TOL = 1e-10
+
 
 def _svec_index(n: int) -> tuple[NDArray, NDArray, NDArray]:
     """Rows, columns and weights of Clarabel's vectorised PSD triangle of an ``n x n`` matrix.
@@ -181,8 +187,11 @@ class _MuLMI:
         self._sparse = sparse
         self._cache: list[NDArray] = []
 
-    def _solve(self, M: NDArray, beta: float) -> NDArray | None:
-        """Coefficients ``x`` minimising the largest eigenvalue of the LMI at ``(M, beta)`` (None on failure)."""
+    def _solve(self, M: NDArray, beta: float, tol: float | None = None) -> tuple[NDArray | None, float]:
+        """Coefficients ``x`` minimising the largest eigenvalue ``t`` of the LMI at ``(M, beta)``, and ``t``.
+
+        ``(None, nan)`` on a solver failure; ``tol`` overrides the tolerances.
+        """
         import clarabel
 
         ii, jj, wt = self._sv
@@ -190,14 +199,17 @@ class _MuLMI:
         top = np.hstack([F[ii, jj] * wt[:, None], -self._t_col])    # s = t svec(I) - sum_k x_k svec(F_k)
         A = self._sparse.csc_matrix(np.vstack([top, self._A_fixed]))
         settings = clarabel.DefaultSettings()
-        for k, v in _CLARABEL_OPTIONS.items():
+        opts = dict(_CLARABEL_OPTIONS)
+        if tol is not None:
+            opts.update(tol_gap_abs=tol, tol_gap_rel=tol, tol_feas=tol)
+        for k, v in opts.items():
             setattr(settings, k, v)
         cones = [clarabel.PSDTriangleConeT(c) for c in self._cones]
         sol = clarabel.DefaultSolver(self._P, self._q, A, self._b, cones, settings).solve()
-        if str(sol.status) not in ("Solved", "AlmostSolved"):
-            return None
-        x = np.asarray(sol.x, dtype=float)[:-1]
-        return x if np.all(np.isfinite(x)) else None
+        z = np.asarray(sol.x, dtype=float)
+        if str(sol.status) not in ("Solved", "AlmostSolved") or not np.all(np.isfinite(z)):
+            return None, np.nan
+        return z[:-1], float(z[-1])
 
     def coefficient_matrices(self, M: NDArray, beta: float) -> list[NDArray]:
         Mh = M.conj().T
@@ -274,7 +286,10 @@ class _MuLMI:
         xb = self._balanced(Mn)
         if self._check(Mn, bn, xb):
             return True, self.scalings(xb, scale)
-        x = self._solve(Mn, bn)
+        x, t = self._solve(Mn, bn)
+        if x is not None and not self._check(Mn, bn, x) and abs(t) <= _INCONCLUSIVE * np.abs(x).max():
+            # t within the solver's accuracy of 0 (relative to the scalings' size): decide at tight tolerances
+            x, t = self._solve(Mn, bn, tol=_TIGHT_TOL)
         if x is None:
             return False, None
         DG = self.scalings(x, scale)

@@ -5,7 +5,10 @@ artifacts of a finished run (``modal``, ``reduction``, ``synthesis``, ``lqr``)
 for each n, with the params stored in that run's margins artifacts, and
 reports the CPU and wall time per n and the guaranteed margins next to the
 ones of the run (``rel``: new / run - 1). Process start-up and imports are
-not included (see ``bench_pipeline.py`` for the job times).
+not in the per-n times; they are measured apart: the wall time of a fresh
+interpreter importing what the stage's script imports (best of three), and
+whether that pulls in cvxpy (the margins' LMIs are Clarabel cone programs
+built directly) or python-control.
 
 Usage::
 
@@ -19,6 +22,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -32,6 +37,33 @@ from piezofgm.studies.margins import stability_margins
 from piezofgm.synthesis.lqr import controllers_from_dataset
 
 OUT = Path(__file__).resolve().parent / "out"
+
+#: What workflow/scripts/margins.py imports (besides pipeline_io).
+_JOB_IMPORTS = """
+import sys, time
+t = time.perf_counter()
+import xarray
+from piezofgm.beam.modal import ModalResult
+from piezofgm.io import artifacts
+from piezofgm.io.names import CONTROLLER_KINDS, Synthesis
+from piezofgm.models.statespace import statespace_from_dataset
+from piezofgm.studies.margins import stability_margins
+from piezofgm.synthesis.lqr import controllers_from_dataset
+print(time.perf_counter() - t, 'cvxpy' in sys.modules, 'control' in sys.modules)
+"""
+
+
+def _startup(repeats: int = 3) -> dict:
+    """Import time of the margins job in a fresh interpreter (best of ``repeats``)."""
+    runs = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = subprocess.run([sys.executable, "-c", _JOB_IMPORTS], check=True, capture_output=True, text=True)
+        total = time.perf_counter() - t0
+        imports, cvxpy, control = out.stdout.split()
+        runs.append((total, float(imports), cvxpy == "True", control == "True"))
+    best = min(runs)
+    return {"process_s": best[0], "imports_s": best[1], "imports_cvxpy": best[2], "imports_control": best[3]}
 
 
 def _inputs(results: Path, n: str):
@@ -62,8 +94,9 @@ def main() -> None:
         rows.append({"n": n, "cpu_s": cpu, "wall_s": wall, "controllers": [str(c) for c in ds["controller"].values],
                      "margin_run": old.tolist(), "margin_now": new.tolist(),
                      "destabilizing_scale": ds["destabilizing_scale"].values.tolist()})
+    start = _startup()
     summary = {"total_cpu_s": total_cpu, "total_wall_s": total_wall, "cpu_count": os.cpu_count(),
-               "load_average_1min": os.getloadavg()[0], "rows": rows}
+               "load_average_1min": os.getloadavg()[0], "startup": start, "rows": rows}
     OUT.mkdir(exist_ok=True)
     (OUT / "margins.json").write_text(json.dumps(summary, indent=2) + "\n")
     lines = ["# Margins benchmark", "",
@@ -73,7 +106,10 @@ def main() -> None:
         cells = "; ".join(f"{c}: {m:.3f} ({o:.3f}, {m / o - 1:+.2%})"
                           for c, m, o in zip(r["controllers"], r["margin_now"], r["margin_run"]))
         lines.append(f"| {r['n']} | {r['cpu_s']:.2f} | {r['wall_s']:.2f} | {cells} |")
-    lines += ["", f"Total: {total_cpu:.2f} s CPU, {total_wall:.2f} s wall."]
+    lines += ["", f"Total: {total_cpu:.2f} s CPU, {total_wall:.2f} s wall.", "",
+              f"Job start-up (fresh interpreter, the script's imports; best of 3): {start['process_s']:.2f} s "
+              f"(imports {start['imports_s']:.2f} s; cvxpy imported: {start['imports_cvxpy']}, "
+              f"python-control imported: {start['imports_control']})."]
     (OUT / "margins.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     if not np.all([np.all(np.isfinite(r["margin_now"])) for r in rows]):

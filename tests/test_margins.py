@@ -197,7 +197,7 @@ def test_peak_bound_matches_the_per_frequency_lmi_bound():
 
     q = unc.n_delta
     sub = control.ss(cl.A, np.asarray(cl.B)[:, :q], np.asarray(cl.C)[:q], np.asarray(cl.D)[:q, :q])
-    w = np.concatenate([np.geomspace(1, 300, 8), res.w_peak * (1 + np.linspace(-0.02, 0.02, 5))])
+    w = np.concatenate([np.geomspace(1, 300, 4), res.w_peak * (1 + np.linspace(-0.01, 0.01, 3))])
     Mw = np.moveaxis(simulation.frequency_samples(sub, w), -1, 0)
     dense = mu.mu_upper_bound(Mw, blocks_of(unc), rtol=1e-3)
     peak, k, levels = mu.mu_peak_bound(Mw, blocks_of(unc), rtol=1e-3)

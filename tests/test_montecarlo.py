@@ -133,7 +133,9 @@ def _boundary_samples(S=40):
 def test_batched_stable_fractions_agree_with_python_control_poles():
     batch = _boundary_samples()
     K = controller() * 30.0  # output feedback V = K v_s, positive feedback
-    gain = np.array([0.0, 100.0, 0.0, 0.0])  # state feedback V = -k x: with b_1 < 0, negative damping on mode 1
+    # state feedback V = -k x on the rates of modes 1, 2 (b_1 < 0: negative damping of mode 1); the loop
+    # couples modes 1 and 2 and leaves mode 3 alone: a 4 x 4 and a 2 x 2 diagonal block
+    gain = np.array([0.0, 100.0, 0.0, 50.0])
     for ctrl in (K, gain):
         A, B, C = mc.close_loops(batch, ctrl)
         res = mc.evaluate_closed_loops(A, B, C[:, :1])

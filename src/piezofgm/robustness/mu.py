@@ -8,9 +8,12 @@ Newlin & Doyle 1995)
 
 .. math:: M^H D M + j (G M - M^H G) - \\beta^2 D \\preceq 0 .
 
-For a fixed ``beta`` this is a linear matrix inequality; :func:`mu_upper_bound`
-bisects on ``beta`` per frequency, :func:`mu_peak_bound` bounds the peak over
-frequency samples. Each certificate ``(D, G)`` returned by the solver is
+For a fixed ``beta`` this is a linear matrix inequality, solved as a cone
+program by Clarabel directly (assembled once per structure; only the columns
+that depend on ``M`` and ``beta`` change between solves). :func:`mu_upper_bound`
+bisects on ``beta`` per frequency; :func:`mu_peak_bound` bounds the peak over
+frequency samples by a best-first search that bisects only the frequencies
+that can hold the peak. Each certificate ``(D, G)`` returned by the solver is
 verified by an independent eigenvalue computation before ``beta`` is
 accepted, so the bound does not rest on the solver's tolerances.
 
@@ -300,12 +303,12 @@ class _MuLMI:
         return True, DG
 
 
-#: Compiled LMIs by structure and scaling bound (compiling costs far more than a solve).
+#: Assembled LMIs by structure and scaling bound (reused across calls).
 _LMI_CACHE: dict = {}
 
 
 def _lmi_for(blocks: UncertaintyStructure, bound: float) -> _MuLMI:
-    """The compiled D-G LMI of ``blocks`` (built once per structure and bound)."""
+    """The assembled D-G LMI of ``blocks`` (built once per structure and bound)."""
     key = (tuple((b.kind, b.size) for b in blocks), float(bound))
     if key not in _LMI_CACHE:
         _LMI_CACHE[key] = _MuLMI(blocks, bound)

@@ -148,3 +148,29 @@ def test_assumptions_title_names_the_best():
     assert [(r["scenario"], r["findings_holding"], r["findings_scored"]) for r in rank.rows] == [
         ("uniform_0.001", 3, 3), ("paper", 2, 3)]
     assert m.title.endswith("best scenario: uniform_0.001 (3 of 3 paper findings hold)")
+
+
+CERT = "robust controller certified (LMI search) (n = 2)"
+INFEASIBLE = [_row(CERT, "False", metric="robust_hinfsyn_lmi: the robust LMI is infeasible for every multiplier")]
+
+
+def test_a_scenario_without_controller_is_not_evaluated_and_ranked_last():
+    claims = {"paper": PAPER, "uniform_0.001": SCEN, "uniform_0.0005": INFEASIBLE}
+    overrides = {**OVERRIDES, "uniform_0.0005": {"damping.method": "uniform", "damping.ratio": 0.0005}}
+    m, rank = assumptions(claims, overrides)
+    row = _by(m, "uniform_0.0005", f"{STAB} (n = 2)")
+    assert row["holds"] == "" and row["metric"].startswith(
+        "not evaluated: robust synthesis infeasible (n = 2): robust_hinfsyn_lmi: the robust LMI is infeasible")
+    assert _by(m, "uniform_0.0005", CERT)["holds"] is False
+    assert _by(m, "paper", CERT)["metric"] == "not evaluated: this scenario's claims table has no such claim"
+    # the scored claims are those of the scenarios with controllers (as without the infeasible one)
+    assert [(r["scenario"], r["certified"], r["findings_holding"], r["findings_scored"]) for r in rank.rows] == [
+        ("uniform_0.001", True, 3, 3), ("paper", True, 2, 3), ("uniform_0.0005", False, 0, 3)]
+
+
+def test_an_uncertified_scenario_is_never_best_even_with_fewer_overrides():
+    a = f"{STAB} (n = 2)"
+    ov = {"paper": {}, "s": {"x": 1}}
+    verdicts = {"paper": {a: True, CERT: False}, "s": {a: False, CERT: True}}
+    rank = best_scenario(_map_rows(verdicts, ov))
+    assert [r["scenario"] for r in rank.rows] == ["s", "paper"]

@@ -90,6 +90,10 @@ def test_stability_verdicts_agree_with_a_direct_eigenvalue_check(map_run):
     verdict = {(r["scenario"], r["claim"]): r["holds"] for r in rows}
     checked = 0
     for s, scope in scopes.items():
+        if not (scope / "closedloop").is_dir():     # no certified controller: nothing to check, nothing claimed
+            cells = [r for r in rows if r["scenario"] == s and r["claim"].startswith("robust controller stabilises")]
+            assert cells and all(r["holds"] == "" and "synthesis infeasible" in r["metric"] for r in cells), s
+            continue
         for path in sorted((scope / "closedloop").glob("closedloop_n*.nc")):
             n = path.stem.removeprefix("closedloop_n")
             modal = xr.load_dataset(scope / "modal" / f"modal_n{n}.nc")
@@ -100,13 +104,18 @@ def test_stability_verdicts_agree_with_a_direct_eigenvalue_check(map_run):
             assert verdict[(s, STABILISES.format(n=n))] == str(rob < 0), (s, n, rob)
             assert verdict[(s, DESTABILISES.format(n=n))] == str(nom >= 0), (s, n, nom)
             checked += 1
-    assert checked >= len(scopes)
+    assert checked >= 2
 
 
 def test_stability_boundary_agrees_with_a_direct_eigenvalue_check(map_run):
     cfg, _, scopes = _scopes(map_run)
+    checked = 0
     for s, scope in scopes.items():
+        if not (scope / "closedloop").is_dir():
+            assert not (scope / "stability").exists(), s
+            continue
         (path,) = (scope / "stability").glob("stability_n*.nc")
+        checked += 1
         n = path.stem.removeprefix("stability_n")
         st = xr.load_dataset(path)
         modal = xr.load_dataset(scope / "modal" / f"modal_n{n}.nc")
@@ -132,6 +141,7 @@ def test_stability_boundary_agrees_with_a_direct_eigenvalue_check(map_run):
             if np.isfinite(crit) and crit > 0:
                 assert stable(crit) and stable(min(1.01 * crit, high)), (s, c, crit)
                 assert not stable(float(st["bracket_low"].sel(controller=c))), (s, c, crit)
+    assert checked >= 2
 
 
 def test_best_scenario_and_its_figures(map_run):

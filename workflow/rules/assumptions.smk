@@ -36,7 +36,9 @@ rule stability:
 
 rule stability_boundary:
     input:
-        stability=[stability_artifact(s) for s in MAP_SCENARIOS],
+        stability=lambda wildcards: [
+            stability_artifact(s) for s in MAP_SCENARIOS if map_feasible(s)
+        ],
     output:
         figures=captioned_figure("stability_boundary", "Assumptions"),
         caption=caption_file("stability_boundary"),
@@ -47,7 +49,11 @@ rule stability_boundary:
     conda:
         CONDA_ENV
     params:
-        scenarios=MAP_SCENARIOS,
+        scopes={s: scope_of(s) for s in MAP_SCENARIOS},
+        effort_weights={
+            s: SCOPE_CONFIGS[scope_of(s)]["control"]["effort_weight"]
+            for s in MAP_SCENARIOS
+        },
         overrides=MAP_OVERRIDES,
         dpi=config["figures"]["dpi"],
         style=config["figures"]["style"],

@@ -20,6 +20,14 @@ def stability_artifact(name):
     return f"{scope_of(name)}/stability/stability_n{scenario_nref(name)}.nc"
 
 
+def map_feasible(name):
+    """Whether a scenario's synthesis certified its controllers: scope_feasible(scope)
+    of the scenario rules (it reads their synthesis checkpoint); every scenario
+    counts as feasible in a workflow without it."""
+    check = globals().get("scope_feasible")
+    return True if check is None else check(scope_of(name))
+
+
 def claims_of(name):
     """The claims table of a scenario."""
     return f"{scope_of(name)}/tables/claims.csv"

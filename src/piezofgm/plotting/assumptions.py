@@ -74,7 +74,8 @@ def plot_assumption_map(status: ArrayLike, claims: Sequence[str], scenarios: Seq
 
 
 def plot_stability_boundary(lines: Mapping[str, Mapping[str, tuple[ArrayLike, ArrayLike]]], *,
-                            low: float, high: float, title: str = "") -> Figure:
+                            low: float, high: float, title: str = "",
+                            no_controller: Mapping[str, Sequence[float]] | None = None) -> Figure:
     """The critical damping ratio of the higher modes against the effort weight, one panel per controller.
 
     Parameters
@@ -88,6 +89,9 @@ def plot_stability_boundary(lines: Mapping[str, Mapping[str, tuple[ArrayLike, Ar
         The bracket of the bisection.
     title : str, optional
         Figure title.
+    no_controller : mapping, optional
+        ``line label -> effort weights`` of the scenarios without a certified
+        controller, drawn in every panel as crosses above the bracket.
 
     Returns
     -------
@@ -99,13 +103,17 @@ def plot_stability_boundary(lines: Mapping[str, Mapping[str, tuple[ArrayLike, Ar
     >>> [ax.get_title() for ax in fig.axes]
     ['robust']
     """
-    ctrls = list(lines)
+    ctrls = list(lines) or ["nominal", "robust"]
+    no_controller = dict(no_controller or {})
     fig, axes = plt.subplots(1, max(len(ctrls), 1), figsize=(3.2 * max(len(ctrls), 1) + 1.0, 4.0),
                              sharey=True, squeeze=False)
-    labels = sorted({lab for c in ctrls for lab in lines[c]})
+    labels = sorted({lab for c in ctrls for lab in lines.get(c, {})} | set(no_controller))
     colours = {lab: plt.get_cmap("tab10")(i % 10) for i, lab in enumerate(labels)}
     for ax, c in zip(axes[0], ctrls):
-        for lab, (w, z) in lines[c].items():
+        for lab, w in no_controller.items():
+            ax.plot(w, [high * 1.5] * len(w), "x", color=colours[lab], markersize=9, linestyle="none",
+                    label=f"{lab}: no certified controller")
+        for lab, (w, z) in lines.get(c, {}).items():
             w, z = np.asarray(w, float), np.asarray(z, float)
             order = np.argsort(w)
             w, z = w[order], z[order]
@@ -115,7 +123,7 @@ def plot_stability_boundary(lines: Mapping[str, Mapping[str, tuple[ArrayLike, Ar
                 ax.plot(w[sel], shown[sel], marker, color=colours[lab], markersize=9, linestyle="none")
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_ylim(low / 2, high * 2)
+        ax.set_ylim(low / 2, high * 3)
         ax.set_title(c)
         ax.set_xlabel("control.effort_weight (m/V)")
     axes[0][0].set_ylabel("critical damping ratio of modes above the design model")

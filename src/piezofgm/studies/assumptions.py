@@ -21,12 +21,20 @@ weights unsaid; each scenario of the study is one reading of them
   scenario produced without a verdict (a trend over ``n`` with one ``n``).
   Reported values (threshold ``(reported...)``) carry no verdict anywhere.
 
+A scenario whose synthesis found no controller states it in its claims
+table (a claim ``robust controller certified ...`` or ``nominal controller
+certified ...`` that does not hold, the reason in its metric): every claim
+it does not state is ``not evaluated: <kind> synthesis infeasible ...``.
+
 The best scenario (:func:`best_scenario`): among the claims that state a
 finding of the paper (:data:`PAPER_FINDINGS`) and have a verdict in *every*
-scenario of the map (so that each scenario is scored on the same claims),
-the scenario in which the most of them hold. Ties go to the scenario with
-the fewest overrides (the paper case first), then to the first name in
-alphabetical order.
+scenario with certified controllers (so that each is scored on the same
+claims), the scenario in which the most of them hold. Ties go to the
+scenario with the fewest overrides (the paper case first), then to the first
+name in alphabetical order. Scenarios without a certified controller are
+ranked after all others (their score counts the same claims, most of which
+they cannot evaluate), so that one is never the best unless every scenario
+lacks a controller.
 """
 
 from __future__ import annotations
@@ -44,12 +52,13 @@ from piezofgm.studies.figures_control import control_figure
 from piezofgm.studies.tables import Table
 
 __all__ = ["ASSUMPTIONS_COLUMNS", "RANKING_COLUMNS", "PAPER_FINDINGS", "PAPER_SCENARIO", "claim_key",
-           "is_paper_finding", "assumption_map", "best_scenario", "assumptions", "short_label", "map_status",
+           "is_paper_finding", "infeasible_reason", "assumption_map", "best_scenario", "assumptions", "short_label", "map_status",
            "assumption_figure", "assumption_caption_values", "best_row", "best_values",
            "best_figure"]
 
 ASSUMPTIONS_COLUMNS = ("scenario", "overrides", "claim", "paper_section", "metric", "value", "threshold", "holds")
-RANKING_COLUMNS = ("rank", "scenario", "overrides", "findings_holding", "findings_scored", "best", "criterion")
+RANKING_COLUMNS = ("rank", "scenario", "overrides", "certified", "findings_holding", "findings_scored", "best",
+                   "criterion")
 #: Name of the paper case among the scenarios.
 PAPER_SCENARIO = "paper"
 
@@ -86,6 +95,9 @@ _NORMALISE = (
     (re.compile(r"; (?P<v>exceeded by .*)$"), ""),
 )
 _CASE = re.compile(r"\(n = (?P<n>[^)]*)\)")
+#: The designs whose claim "<kind> controller certified ..." says that the synthesis found a controller.
+CERTIFIED = ("robust", "nominal")
+_WHY_MAX = 120
 
 
 def claim_key(claim: str) -> tuple[str, str]:
@@ -155,11 +167,36 @@ def _no_verdict_reason(key: str, row: Mapping[str, Any]) -> str:
     return "this scenario's claims table gives no verdict"
 
 
-def _missing_reason(key: str, cases: set[str]) -> str:
+def _missing_reason(key: str, cases: set[str], infeasible: str) -> str:
+    if infeasible:
+        return infeasible
     m = _CASE.search(key)
     if m and m.group("n") not in cases:
         return f"this scenario has no case n = {m.group('n')}"
     return "this scenario's claims table has no such claim"
+
+
+def infeasible_reason(rows: Sequence[Mapping[str, Any]]) -> str:
+    """Why a scenario has no controller: its claim "<kind> controller certified ..." that does not hold.
+
+    Returns ``""`` if every design of the scenario was certified (or it states no such claim).
+
+    Examples
+    --------
+    >>> infeasible_reason([{"claim": "robust controller certified (LMI search) (n = 2)", "holds": "False",
+    ...                     "metric": "robust LMI infeasible for every multiplier"}])
+    'robust synthesis infeasible (n = 2): robust LMI infeasible for every multiplier'
+    """
+    for r in rows:
+        claim = str(r.get("claim", ""))
+        kind = next((k for k in CERTIFIED if claim.startswith(f"{k} controller certified")), None)
+        if kind is not None and _verdict(r.get("holds")) is False:
+            m = _CASE.search(claim)
+            case = f" (n = {m.group('n')})" if m else ""
+            why = str(r.get("metric", "")).strip()
+            why = why if len(why) <= _WHY_MAX else why[: _WHY_MAX - 3] + "..."
+            return f"{kind} synthesis infeasible{case}" + (f": {why}" if why else "")
+    return ""
 
 
 def _index_claims(scenario: str, rows: Sequence[Mapping[str, Any]]) -> dict[str, dict]:
@@ -172,11 +209,12 @@ def _index_claims(scenario: str, rows: Sequence[Mapping[str, Any]]) -> dict[str,
     return out
 
 
-def _row(scenario: str, overrides: str, key: str, r: Mapping | None, proto: Mapping, cases: set[str]) -> dict:
+def _row(scenario: str, overrides: str, key: str, r: Mapping | None, proto: Mapping, cases: set[str],
+         infeasible: str) -> dict:
     base = {"scenario": scenario, "overrides": overrides, "claim": key,
             "paper_section": (r or proto).get("paper_section", "")}
     if r is None:
-        return {**base, "metric": f"not evaluated: {_missing_reason(key, cases)}", "value": "",
+        return {**base, "metric": f"not evaluated: {_missing_reason(key, cases, infeasible)}", "value": "",
                 "threshold": proto.get("threshold", ""), "holds": ""}
     metric = str(r.get("metric", ""))
     if r["cut"]:
@@ -242,7 +280,8 @@ def assumption_map(claims: Mapping[str, Sequence[Mapping[str, Any]]],
     for s in order:
         ov = json.dumps(dict(overrides[s]), sort_keys=True)
         cases = {m.group("n") for k in indexed[s] for m in [_CASE.search(k)] if m}
-        rows += [_row(s, ov, k, indexed[s].get(k), proto, cases) for k, proto in keys.items()]
+        why = infeasible_reason(claims[s])
+        rows += [_row(s, ov, k, indexed[s].get(k), proto, cases, why) for k, proto in keys.items()]
     return Table(rows, ASSUMPTIONS_COLUMNS, "The paper's claims evaluated in every scenario (assumption map)")
 
 
@@ -258,10 +297,12 @@ def best_scenario(table: Table) -> Table:
     -------
     Table
         Columns :data:`RANKING_COLUMNS`, one row per scenario, best first:
+        ``certified`` (no design claim "... controller certified" fails),
         ``findings_holding`` of the ``findings_scored`` paper findings
-        (:data:`PAPER_FINDINGS`) that have a verdict in every scenario; ties
-        to the fewest overrides, then the name; ``best`` is True on the first
-        row; ``criterion`` states the rule.
+        (:data:`PAPER_FINDINGS`) that have a verdict in every certified
+        scenario; uncertified scenarios last, ties to the fewest overrides,
+        then the name; ``best`` is True on the first row; ``criterion``
+        states the rule.
 
     Raises
     ------
@@ -282,14 +323,20 @@ def best_scenario(table: Table) -> Table:
         ovs[r["scenario"]] = r["overrides"]
     if not by_s:
         raise ValueError("the assumption map has no scenario")
-    claims = set.intersection(*(set(v) for v in by_s.values()))
-    scored = sorted(c for c in claims if is_paper_finding(c) and all(v[c] != "" for v in by_s.values()))
-    score = {s: sum(v[c] is True for c in scored) for s, v in by_s.items()}
-    order = sorted(by_s, key=lambda s: (-score[s], len(json.loads(ovs[s])), s != PAPER_SCENARIO, s))
-    criterion = (f"most of the {len(scored)} paper findings with a verdict in every scenario hold; "
-                 "ties: fewest overrides, the paper case, then the name")
-    rows = [{"rank": i + 1, "scenario": s, "overrides": ovs[s], "findings_holding": score[s],
-             "findings_scored": len(scored), "best": i == 0, "criterion": criterion} for i, s in enumerate(order)]
+    certified = {s: not any(c.startswith(tuple(f"{k} controller certified" for k in CERTIFIED)) and h is False
+                            for c, h in v.items()) for s, v in by_s.items()}
+    pool = [v for s, v in by_s.items() if certified[s]] or list(by_s.values())
+    claims = set.intersection(*(set(v) for v in pool))
+    scored = sorted(c for c in claims if is_paper_finding(c) and all(v[c] != "" for v in pool))
+    score = {s: sum(v.get(c) is True for c in scored) for s, v in by_s.items()}
+    order = sorted(by_s, key=lambda s: (not certified[s], -score[s], len(json.loads(ovs[s])),
+                                        s != PAPER_SCENARIO, s))
+    criterion = (f"most of the {len(scored)} paper findings with a verdict in every scenario with certified "
+                 "controllers hold; ties: fewest overrides, the paper case, then the name; scenarios without a "
+                 "certified controller last")
+    rows = [{"rank": i + 1, "scenario": s, "overrides": ovs[s], "certified": certified[s],
+             "findings_holding": score[s], "findings_scored": len(scored), "best": i == 0, "criterion": criterion}
+            for i, s in enumerate(order)]
     return Table(rows, RANKING_COLUMNS, f"Scenarios ranked by the paper findings that hold; best: {order[0]} "
                  f"({score[order[0]]} of {len(scored)})")
 

@@ -184,11 +184,12 @@ def _figure_best(inputs):
 
 
 def _stability(inputs):
-    """Inputs ``stability`` (datasets), ``scenarios`` (their names) and ``overrides`` (one mapping)."""
+    """Inputs ``stability`` (datasets), ``scenarios`` (their names), ``overrides`` and ``no_controller``
+    (one mapping each: scenario -> overrides, scenario -> effort weight of those without a controller)."""
     from piezofgm.studies.stability import stability_caption_values
 
     return stability_caption_values(dict(zip(inputs["scenarios"], inputs["stability"], strict=True)),
-                                    inputs["overrides"][0])
+                                    inputs["overrides"][0], inputs.get("no_controller", [{}])[0])
 
 
 CAPTIONED: dict[str, Callable[[Mapping[str, Sequence[xr.Dataset]]], dict[str, Any]]] = {

@@ -248,7 +248,7 @@ def group_labels(overrides: Mapping[str, Mapping]) -> dict[str, str]:
 
 
 def stability_figure(boundaries: Mapping[str, xr.Dataset], overrides: Mapping[str, Mapping], *,
-                     style: str = "default") -> Figure:
+                     style: str = "default", no_controller: Mapping[str, float] | None = None) -> Figure:
     """The critical damping ratio against the effort weight: a panel per controller, a line per scenario group.
 
     Parameters
@@ -259,6 +259,9 @@ def stability_figure(boundaries: Mapping[str, xr.Dataset], overrides: Mapping[st
         Scenario name -> its dotted overrides (:func:`group_labels` groups them).
     style : str
         Matplotlib style.
+    no_controller : mapping of str to float, optional
+        Scenario name -> effort weight of the scenarios without a certified
+        controller (no stability artifact): crosses above the bracket.
 
     Returns
     -------
@@ -272,11 +275,16 @@ def stability_figure(boundaries: Mapping[str, xr.Dataset], overrides: Mapping[st
     ...                 c_output=[1.0, 1.0], c_sensor=[1.0, 1.0], n=2.0, piezo=True)
     >>> K0 = control.ss([], [], [], [[0.0]])
     >>> ds = stability_boundary(d, K0, K0, modes=1, effort_weight=1e-8)
-    >>> [ax.get_title() for ax in stability_figure({"paper": ds}, {"paper": {}}).axes]
+    >>> fig = stability_figure({"paper": ds}, {"paper": {}, "s": {"x": 1}}, no_controller={"s": 1e-8})
+    >>> [ax.get_title() for ax in fig.axes]
     ['nominal', 'robust']
     """
     apply_style(style)
-    labels = group_labels({s: overrides[s] for s in boundaries})
+    no_controller = dict(no_controller or {})
+    labels = group_labels({s: overrides[s] for s in [*boundaries, *no_controller]})
+    missing: dict[str, list[float]] = {}
+    for s, w in no_controller.items():
+        missing.setdefault(labels[s], []).append(float(w))
     lines: dict[str, dict[str, tuple[list, list]]] = {}
     for s, ds in boundaries.items():
         w = float(ds[ST.EFFORT_WEIGHT])
@@ -284,15 +292,17 @@ def stability_figure(boundaries: Mapping[str, xr.Dataset], overrides: Mapping[st
             xs, ys = lines.setdefault(str(c), {}).setdefault(labels[s], ([], []))
             xs.append(w)
             ys.append(float(ds[ST.CRITICAL_RATIO].sel(controller=c)))
-    first = next(iter(boundaries.values()))
-    kept, n = int(first[ST.KEPT_MODES]), float(first[ST.N])
-    title = (f"Damping ratio of modes {kept + 1} and up (modes 1-{kept} keep theirs) below which the loop on the "
-             f"full model is unstable, n = {n:g}\n(down triangle: stable down to {RATIO_LOW:g}; up triangle: "
+    first = next(iter(boundaries.values()), None)
+    kept = int(first[ST.KEPT_MODES]) if first is not None else "?"
+    n = f"{float(first[ST.N]):g}" if first is not None else "?"
+    title = (f"Damping ratio of the modes above the {kept} kept ones below which the loop on the "
+             f"full model is unstable, n = {n}\n(down triangle: stable down to {RATIO_LOW:g}; up triangle: "
              f"unstable up to {RATIO_HIGH:g})")
-    return plot_stability_boundary(lines, low=RATIO_LOW, high=RATIO_HIGH, title=title)
+    return plot_stability_boundary(lines, low=RATIO_LOW, high=RATIO_HIGH, title=title, no_controller=missing)
 
 
-def stability_caption_values(boundaries: Mapping[str, xr.Dataset], overrides: Mapping[str, Mapping]) -> dict:
+def stability_caption_values(boundaries: Mapping[str, xr.Dataset], overrides: Mapping[str, Mapping],
+                             no_controller: Mapping[str, float] | None = None) -> dict:
     """The values the stability figure's caption quotes, from its artifacts.
 
     Examples
@@ -302,7 +312,8 @@ def stability_caption_values(boundaries: Mapping[str, xr.Dataset], overrides: Ma
     >>> stability_caption_values({"paper": ds}, {"paper": {}})["per_scenario"]
     'paper (defaults, effort weight 1e-08): nominal 0, robust 0.002'
     """
-    labels = group_labels({s: overrides[s] for s in boundaries})
+    no_controller = dict(no_controller or {})
+    labels = group_labels({s: overrides[s] for s in [*boundaries, *no_controller]})
     first = next(iter(boundaries.values()))
     rows = []
     for s, ds in boundaries.items():
@@ -311,4 +322,5 @@ def stability_caption_values(boundaries: Mapping[str, xr.Dataset], overrides: Ma
         rows.append(f"{s} ({labels[s]}, effort weight {float(ds[ST.EFFORT_WEIGHT]):g}): {vals}")
     return {"kept": int(first[ST.KEPT_MODES]), "higher": int(first[ST.KEPT_MODES]) + 1, "n": f"{float(first[ST.N]):g}",
             "low": f"{RATIO_LOW:g}", "high": f"{RATIO_HIGH:g}", "rtol": f"{RTOL:g}", "scan": SCAN_POINTS,
-            "groups": "; ".join(dict.fromkeys(labels.values())), "per_scenario": "; ".join(rows)}
+            "groups": "; ".join(dict.fromkeys(labels.values())), "per_scenario": "; ".join(rows),
+            "no_controller": ", ".join(f"{s} (effort weight {w:g})" for s, w in no_controller.items()) or "none"}

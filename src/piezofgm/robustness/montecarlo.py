@@ -469,9 +469,11 @@ def evaluate_closed_loops(
 ) -> EvaluationResult:
     """Stability of a batch of closed loops and, if ``t`` is given, the envelopes of their impulse responses.
 
-    Stability comes from the eigenvalues of the stacked ``A`` (one batched
-    :func:`numpy.linalg.eigvals`, :func:`piezofgm.models.simulation.spectral_abscissa_batch`);
-    the envelopes (:func:`impulse_envelope`) from the stable samples only.
+    Stability comes from the eigenvalues of the stacked ``A``
+    (:func:`piezofgm.models.simulation.spectral_abscissa_batch`: batched
+    :func:`numpy.linalg.eigvals` of its irreducible diagonal blocks, the whole
+    matrix for an output-feedback loop); the envelopes
+    (:func:`impulse_envelope`) from the stable samples only.
 
     Parameters
     ----------

@@ -453,9 +453,10 @@ def diagonal_blocks(A: ArrayLike) -> list[NDArray[np.intp]]:
     """State sets of the irreducible diagonal blocks shared by a stack of matrices.
 
     The states of the strongly connected components of the graph with an
-    edge ``i -> j`` where ``A[s, i, j] != 0`` for some ``s``: permuted into
-    their (topological) order, every matrix of the stack is block triangular
-    with these diagonal blocks, so its eigenvalues are theirs. Decoupled modes
+    edge ``i -> j`` where ``A[s, i, j] != 0`` for some ``s``: with the
+    components in a topological order of that graph, every matrix of the
+    stack is block triangular with these diagonal blocks, so its eigenvalues
+    are theirs. Decoupled modes
     give one block each; a state feedback that sees the first modes only
     leaves the other modes in blocks of their own.
 
@@ -466,7 +467,8 @@ def diagonal_blocks(A: ArrayLike) -> list[NDArray[np.intp]]:
     Returns
     -------
     list of ndarray of int
-        The states of each block (a partition of ``0..n-1``).
+        The states of each block (a partition of ``0..n-1``), ordered by
+        their first state.
 
     Examples
     --------
@@ -480,7 +482,7 @@ def diagonal_blocks(A: ArrayLike) -> list[NDArray[np.intp]]:
     A = _as_stack(A, "A", 3)
     pattern = np.any(A != 0.0, axis=0)
     count, labels = scipy.sparse.csgraph.connected_components(pattern, directed=True, connection="strong")
-    return [np.flatnonzero(labels == k) for k in range(count)]
+    return sorted((np.flatnonzero(labels == k) for k in range(count)), key=lambda b: int(b[0]))
 
 
 def spectral_abscissa_batch(A: ArrayLike) -> NDArray[np.float64]:

@@ -85,6 +85,7 @@ control:
   noise_weight: 1.0e-3        # V, sensor-noise channel (regularises D21)
   backoff: 1.02               # re-solve at this factor above the optimal level
   tolerance: 0.02             # verified norm must be <= (1 + tolerance) x level
+  on_infeasible: error        # error | record: no verified controller stops the run, or is recorded (scenarios)
   robust:
     multiplier: per_block     # per_block (one multiplier per block, D-K iteration) | scalar (the paper's one beta, golden section); default: the smaller certified alpha (n = 2: 2.4e-4 vs 4.5e-4 m/N, peak 750 V vs 2160 V), also the faster
     beta_points: 5            # coarse log grid of the scalar beta (1e-3..1e3 x internal scale)
@@ -134,7 +135,7 @@ figures:
 # The default study (config/README.md, "Scenarios"): readings of what the paper
 # leaves unsaid, each built under results/scenarios/<name>/ by the same rules.
 scenario_defaults:            # under every scenario's own overrides (not the paper case)
-  control: {n_values: [2.0]}  # control.n_reference only
+  control: {n_values: [2.0], on_infeasible: record}  # control.n_reference only; no controller is a finding
   montecarlo: {samples: 200, material_samples: 40}  # a fifth of the paper case's (the 5-minute budget of the study)
 
 scenario_grids:               # one scenario per point: <grid>_<key>=<value>...

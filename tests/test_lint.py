@@ -33,7 +33,7 @@ def _rule_blocks(text):
     """(name, body) of every rule; anonymous rules get their ``name:`` value."""
     lines = text.splitlines()
     for i, line in enumerate(lines):
-        m = re.match(r"^(\s*)rule\s*(\w*)\s*:\s*$", line)
+        m = re.match(r"^(\s*)(?:rule|checkpoint)\s*(\w*)\s*:\s*$", line)
         if not m:
             continue
         indent = len(m[1])

@@ -33,7 +33,7 @@ figures:
 # uniform_low reads the damping (uniform 0.5 %) and the effort weight (1e-8) otherwise; same overrides
 # keys with the values they already have (its artifacts equal the paper case's in data).
 scenario_defaults:
-  control: {n_values: [2.0]}
+  control: {n_values: [2.0], on_infeasible: record}
 scenario_grids: {}
 scenarios:
   uniform_low:

@@ -106,8 +106,6 @@ rule control_claims:
 
 
 FINAL_TARGETS.extend(
-    f"{scope}/closedloop/closedloop_n{n}.nc"
-    for scope in SCOPE_CONFIGS
-    for n in scope_n(scope)
+    f"{RESULTS}/closedloop/closedloop_n{n}.nc" for n in scope_n(RESULTS)
 )
-FINAL_TARGETS.extend(f"{scope}/claims/control_claims.csv" for scope in SCOPE_CONFIGS)
+FINAL_TARGETS.append(f"{RESULTS}/claims/control_claims.csv")

@@ -37,6 +37,4 @@ rule lqr:
         "../scripts/lqr.py"
 
 
-FINAL_TARGETS.extend(
-    f"{scope}/lqr/lqr_n{n}.nc" for scope in SCOPE_CONFIGS for n in scope_n(scope)
-)
+FINAL_TARGETS.extend(f"{RESULTS}/lqr/lqr_n{n}.nc" for n in scope_n(RESULTS))

@@ -60,6 +60,3 @@ rule sweep:
 
 FINAL_TARGETS.extend(modal_artifact(n) for n in modal_n_values())
 FINAL_TARGETS.append(f"{RESULTS}/modal/sweep.nc")
-for _scope in SCOPE_CONFIGS:
-    if _scope != RESULTS:
-        FINAL_TARGETS.extend(modal_artifact(n, _scope) for n in scope_n(_scope))

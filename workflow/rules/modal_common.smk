@@ -182,6 +182,43 @@ def tables_outputs(scope, flagged):
     )
 
 
+def scope_feasible(wildcards):
+    """Whether every design of the scope has a verified controller (the synthesis
+    checkpoint's records; with control.on_infeasible: record one may have none)."""
+    import xarray as xr
+
+    from piezofgm.studies.synthesis import is_feasible
+
+    for n in scope_n(wildcards.scope):
+        for kind in ("nominal", "robust"):
+            out = checkpoints.synthesis.get(
+                scope=wildcards.scope, kind=kind, n=n
+            ).output
+            if not is_feasible(xr.load_dataset(out[0])):
+                return False
+    return True
+
+
 def tables_input(stage):
-    """The artifacts of one stage for every n of the scope."""
-    return lambda wc: [f"{wc.scope}/{stage}/{stage}_n{n}.nc" for n in scope_n(wc.scope)]
+    """The artifacts of one stage for every n of the scope; none for a scope
+    without controllers (its tables read the synthesis records alone)."""
+
+    def files(wc):
+        if not scope_feasible(wc):
+            return []
+        if stage == "control_claims":
+            return [f"{wc.scope}/claims/control_claims.csv"]
+        return [f"{wc.scope}/{stage}/{stage}_n{n}.nc" for n in scope_n(wc.scope)]
+
+    return files
+
+
+def synthesis_records(wc):
+    """The synthesis records of a scope without controllers (its tables' only input)."""
+    if scope_feasible(wc):
+        return []
+    return [
+        f"{wc.scope}/synthesis/{kind}_n{n}.nc"
+        for n in scope_n(wc.scope)
+        for kind in ("nominal", "robust")
+    ]

@@ -99,11 +99,8 @@ rule margins_check:
 
 
 FINAL_TARGETS.extend(
-    f"{scope}/{stage}/{stage}_n{n}.nc"
-    for scope in SCOPE_CONFIGS
-    for n in scope_n(scope)
+    f"{RESULTS}/{stage}/{stage}_n{n}.nc"
+    for n in scope_n(RESULTS)
     for stage in ("montecarlo", "margins")
 )
-FINAL_TARGETS.extend(
-    f"{scope}/margins/check_n{n}.nc" for scope in SCOPE_CONFIGS for n in scope_n(scope)
-)
+FINAL_TARGETS.extend(f"{RESULTS}/margins/check_n{n}.nc" for n in scope_n(RESULTS))

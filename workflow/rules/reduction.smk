@@ -28,8 +28,4 @@ rule reduction:
         "../scripts/reduction.py"
 
 
-FINAL_TARGETS.extend(
-    f"{scope}/reduction/reduction_n{n}.nc"
-    for scope in SCOPE_CONFIGS
-    for n in scope_n(scope)
-)
+FINAL_TARGETS.extend(f"{RESULTS}/reduction/reduction_n{n}.nc" for n in scope_n(RESULTS))

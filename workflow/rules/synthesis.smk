@@ -3,10 +3,13 @@
 # model (modal artifact only); robust: uncertain reduced model + e(s)
 # (reduction artifact), must stabilise the full-order model. The robust-only
 # inputs and params are empty for kind = nominal, so that their edits do not
-# rerun nominal designs.
+# rerun nominal designs. With control.on_infeasible: record a design without a
+# verified controller writes a record (feasible = 0, the reason) instead; the
+# rule is a checkpoint so that the tables of such a scope need only the records
+# (scope_feasible in modal_common.smk).
 
 
-rule synthesis:
+checkpoint synthesis:
     input:
         modal="{scope}/modal/modal_n{n}.nc",
         reduction=lambda wc: (
@@ -28,6 +31,7 @@ rule synthesis:
         noise_weight=scoped(lambda c: c["control"]["noise_weight"]),
         backoff=scoped(lambda c: c["control"]["backoff"]),
         tolerance=scoped(lambda c: c["control"]["tolerance"]),
+        on_infeasible=scoped(lambda c: c["control"]["on_infeasible"]),
         robust=lambda wc: (
             scope_config(wc)["control"]["robust"] if wc.kind == "robust" else {}
         ),
@@ -40,6 +44,7 @@ rule synthesis:
             noise_weight="control.noise_weight",
             backoff="control.backoff",
             tolerance="control.tolerance",
+            on_infeasible="control.on_infeasible",
             robust="control.robust",
             uncertainty="reduction.uncertainty",
         ),
@@ -49,8 +54,7 @@ rule synthesis:
 
 
 FINAL_TARGETS.extend(
-    f"{scope}/synthesis/{kind}_n{n}.nc"
-    for scope in SCOPE_CONFIGS
-    for n in scope_n(scope)
+    f"{RESULTS}/synthesis/{kind}_n{n}.nc"
+    for n in scope_n(RESULTS)
     for kind in ("nominal", "robust")
 )

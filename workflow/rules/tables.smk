@@ -19,7 +19,8 @@ for _rule, _scope, _flagged in (
             montecarlo=tables_input("montecarlo"),
             margins=tables_input("margins"),
             lqr=tables_input("lqr"),
-            control_claims="{scope}/claims/control_claims.csv",
+            control_claims=tables_input("control_claims"),
+            synthesis=synthesis_records,
         output:
             **tables_outputs("{scope}", _flagged),
         log:

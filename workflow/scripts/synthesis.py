@@ -7,7 +7,8 @@ from piezofgm.beam.modal import ModalResult
 from piezofgm.io import artifacts
 from piezofgm.io.names import Reduction
 from piezofgm.models.lft import uncertain_model_from_dataset
-from piezofgm.studies.synthesis import synthesize
+from piezofgm.studies.synthesis import infeasible_record, synthesize
+from piezofgm.synthesis import SynthesisError
 
 
 def main(snakemake):
@@ -20,7 +21,14 @@ def main(snakemake):
         red = snakemake.input.reduction
         red = red if isinstance(red, str) else red[0]
         uncertain = uncertain_model_from_dataset(xr.load_dataset(red), Reduction.UNCERTAIN_MODEL)
-    ds = synthesize(kind, modal, uncertain, params, log=log)
+    try:
+        ds = synthesize(kind, modal, uncertain, params, log=log)
+    except SynthesisError as exc:
+        if params["on_infeasible"] != "record":
+            raise
+        log.warning("%s (control.on_infeasible: record; scope %s): no controller, the record says why",
+                    exc, snakemake.wildcards.scope)
+        ds = infeasible_record(kind, modal.n, str(exc))
     artifacts.write_netcdf(ds, snakemake.output[0], config=params,
                            title=f"{kind} H-infinity controller, n = {modal.n:g}", source="synthesis")
 

@@ -219,6 +219,9 @@ class Synthesis:
     """State-space prefix of the controller."""
     KIND_ATTR = "kind"
     """Global attribute: ``nominal`` or ``robust``."""
+    FEASIBLE = Var("feasible", "1", "a verified controller was found (1), or the design is infeasible (0: "
+                                    "control.on_infeasible record; no controller in the artifact)")
+    REASON = Var("reason", "1", "why no controller was found (empty when feasible)")
     N = N
 
 

@@ -460,7 +460,7 @@ properties:
     type: object
     description: H-infinity output-feedback designs (nominal and robust).
     additionalProperties: false
-    required: [n_values, n_reference, effort_weight, noise_weight, backoff, tolerance, robust]
+    required: [n_values, n_reference, effort_weight, noise_weight, backoff, tolerance, robust, on_infeasible]
     properties:
       n_values:
         $ref: "#/$defs/n_list"
@@ -488,6 +488,16 @@ properties:
         minimum: 0
         description: Verified norm must be <= (1 + tolerance) x level.
         default: 0.02
+      on_infeasible:
+        type: string
+        enum: [error, record]
+        description: >-
+          What the synthesis stage does when no verified controller is found (the LMI search
+          fails or the controller fails a check): error stops the run naming the stage and the
+          case; record writes an artifact with feasible = 0 and the reason instead of a controller,
+          and the case's tables state that claim (a scenario's finding). The paper case uses
+          error; the scenarios of the default study use record.
+        default: error
       robust:
         type: object
         description: Options of the robust synthesis.
@@ -733,5 +743,5 @@ properties:
       paper case), to keep scenarios cheap: by default each scenario designs controllers at
       control.n_reference only, with fewer Monte Carlo samples than the paper case.
     default:
-      control: {n_values: [2.0]}
+      control: {n_values: [2.0], on_infeasible: record}
       montecarlo: {samples: 200, material_samples: 40}

@@ -29,12 +29,14 @@ from __future__ import annotations
 
 import itertools
 import re
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
+
+import xarray as xr
 
 from piezofgm.config import ConfigError, merge_config, raise_problems, validate_config
 
 __all__ = ["PAPER", "SCENARIO_KEYS", "NAME_PATTERN", "expand_scenarios", "scenario_config",
-           "scenario_configs", "flatten", "nest"]
+           "scenario_configs", "flatten", "nest", "infeasible_tables"]
 
 #: Name of the paper case among the scenarios.
 PAPER = "paper"
@@ -271,3 +273,42 @@ def scenario_configs(config: Mapping) -> dict[str, dict]:
     base = _base(config)
     return {name: _resolved(base, name, over)
             for name, over in expand_scenarios(config).items() if name != PAPER}
+
+
+def infeasible_tables(records: Sequence[xr.Dataset]):
+    """The tables of a scope in which a design found no verified controller.
+
+    Parameters
+    ----------
+    records : sequence of xarray.Dataset
+        The scope's synthesis artifacts (``control.on_infeasible: record``):
+        controllers and records with ``feasible`` = 0 and the ``reason``.
+
+    Returns
+    -------
+    (Table, Table)
+        The control comparison (no rows: there is no controller to compare)
+        and the claims: one row per design, ``<kind> controller certified
+        (LMI search), n = <n>``, holding True or False, the reason as metric.
+
+    Examples
+    --------
+    >>> from piezofgm.studies.synthesis import infeasible_record
+    >>> _, claims = infeasible_tables([infeasible_record("robust", 2.0, "the robust LMI is infeasible")])
+    >>> [(r["claim"], r["holds"]) for r in claims.rows]
+    [('robust controller certified (LMI search), n = 2', False)]
+    """
+    from piezofgm.io.names import Synthesis
+    from piezofgm.studies.synthesis import is_feasible
+    from piezofgm.studies.tables import CLAIMS_COLUMNS, COMPARISON_COLUMNS, Table
+
+    rows = []
+    for ds in records:
+        kind, ok = ds.attrs.get(Synthesis.KIND_ATTR, "?"), is_feasible(ds)
+        reason = "" if ok else str(ds[Synthesis.REASON].values)
+        rows.append({"claim": f"{kind} controller certified (LMI search), n = {float(ds[Synthesis.N]):g}",
+                     "paper_section": "5, 6", "metric": "verified controller found" if ok else reason,
+                     "value": int(ok), "paper_value": "", "threshold": 1, "holds": ok})
+    comparison = Table([], COMPARISON_COLUMNS, "Controllers compared on the full-order model (none: a design "
+                                               "found no verified controller)")
+    return comparison, Table(rows, CLAIMS_COLUMNS, "Claims of the paper and their verdicts in this reproduction")

@@ -26,6 +26,7 @@ import xarray as xr
 
 from piezofgm.beam.modal import ModalResult
 from piezofgm.io import artifacts
+from piezofgm.io.names import Synthesis
 from piezofgm.models.hinfnorm import hinf_norm
 from piezofgm.models.lft import UncertainModel
 from piezofgm.models.statespace import (
@@ -39,7 +40,7 @@ from piezofgm.models.statespace import (
 from piezofgm.synthesis import SynthesisError, hinfsyn_lmi, robust_hinfsyn_lmi
 from piezofgm.synthesis.verification import full_model_vertex_abscissa, scaled_small_gain_norm
 
-__all__ = ["KINDS", "synthesize"]
+__all__ = ["KINDS", "synthesize", "infeasible_record", "is_feasible"]
 
 #: The designs of the stage.
 KINDS = ("nominal", "robust")
@@ -242,4 +243,45 @@ def synthesize(kind: str, modal: ModalResult, uncertain: UncertainModel | None, 
     except SynthesisError as exc:
         raise SynthesisError(f"{case}: {exc}") from exc
     _accept(kind, d, modal, unc, params, case, log)
-    return _dataset(kind, d, float(modal.n), unc, params)
+    ds = _dataset(kind, d, float(modal.n), unc, params).assign(
+        {Synthesis.FEASIBLE: Synthesis.FEASIBLE.variable((), np.int8(1)),
+         Synthesis.REASON: Synthesis.REASON.variable((), "")})
+    ds.attrs[Synthesis.KIND_ATTR] = kind
+    return ds
+
+
+def infeasible_record(kind: str, n: float, reason: str) -> xr.Dataset:
+    """The artifact of a design without a controller (``control.on_infeasible: record``).
+
+    Parameters
+    ----------
+    kind : {'nominal', 'robust'}
+        The design.
+    n : float
+        Volume-fraction index of the case.
+    reason : str
+        The :class:`~piezofgm.synthesis.SynthesisError` message.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``feasible`` = 0 and the ``reason``; attribute ``outcome = "infeasible"``.
+
+    Examples
+    --------
+    >>> ds = infeasible_record("robust", 2.0, "the robust LMI is infeasible")
+    >>> int(ds["feasible"]), ds.attrs["outcome"], is_feasible(ds)
+    (0, 'infeasible', False)
+    """
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
+    ds = xr.Dataset({Synthesis.FEASIBLE: Synthesis.FEASIBLE.variable((), np.int8(0)),
+                     Synthesis.REASON: Synthesis.REASON.variable((), str(reason)),
+                     Synthesis.N: Synthesis.N.variable((), float(n))})
+    ds.attrs.update({Synthesis.KIND_ATTR: kind, "outcome": "infeasible"})
+    return ds
+
+
+def is_feasible(ds: xr.Dataset) -> bool:
+    """Whether a synthesis artifact holds a verified controller (see :func:`infeasible_record`)."""
+    return Synthesis.FEASIBLE not in ds or bool(int(ds[Synthesis.FEASIBLE]) == 1)

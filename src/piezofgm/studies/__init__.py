@@ -24,6 +24,7 @@ figures_modal       Figs. 1-4 (beam, frequencies, mode shapes, uncontrolled resp
 figures_control     Figs. 5-7 and 9 (controllers on the reduced/full model, truncation bound)
 figures_robustness  Figs. 8, 10-12 (Monte Carlo envelopes, voltages, robust vs LQR)
 captions            the values a figure's or table's caption quotes, from its artifacts
+scenarios           the scenarios of a configuration (named, grids, defaults) and their configs
 checks              the pipeline-only configuration rules (the control stages need the layers)
 summary             a summary of a finished run
 assumptions         the assumption map (the claims of every scenario) and the best scenario
@@ -61,6 +62,8 @@ _LAZY = {
     "caption_values": "captions",
     "assumption_map": "assumptions",
     "stability_boundary": "stability",
+    "expand_scenarios": "scenarios",
+    "scenario_config": "scenarios",
 }
 
 __all__ = sorted(_LAZY)

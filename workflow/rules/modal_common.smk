@@ -182,18 +182,18 @@ def tables_outputs(scope, flagged):
     )
 
 
-def scope_feasible(wildcards):
-    """Whether every design of the scope has a verified controller (the synthesis
-    checkpoint's records; with control.on_infeasible: record one may have none)."""
+def scope_feasible(scope):
+    """Whether every design of a scope (its directory, or a job's wildcards) has a
+    verified controller (the synthesis checkpoint's records; with
+    control.on_infeasible: record one may have none)."""
     import xarray as xr
 
     from piezofgm.studies.synthesis import is_feasible
 
-    for n in scope_n(wildcards.scope):
+    scope = getattr(scope, "scope", scope)
+    for n in scope_n(scope):
         for kind in ("nominal", "robust"):
-            out = checkpoints.synthesis.get(
-                scope=wildcards.scope, kind=kind, n=n
-            ).output
+            out = checkpoints.synthesis.get(scope=scope, kind=kind, n=n).output
             if not is_feasible(xr.load_dataset(out[0])):
                 return False
     return True

@@ -33,22 +33,35 @@ FIGURES = {f"figure_fig{i:02d}" for i in range(1, 13)}
 _FROM_MODAL = {"modal", "table1", "reduction", "synthesis", "closedloop", "thickness", "control_claims",
                "lqr", "montecarlo", "margins", "margins_check", "tables"} | (FIGURES - {"figure_fig01", "figure_fig02"})
 
+# The tiny run's scenarios (tiny_config.yaml) inherit every key they do not override, so a paper-case
+# edit reruns their jobs too (same rules, their tables: scenario_tables; the map's stability per scope),
+# and the assumption map, the stability boundary and the best scenario's figures, which read every scenario.
+SCENARIO_RULES = {"scenario_tables", "stability"}
+MAP = {"assumptions", "stability_boundary", "figure_fig05_best", "figure_fig06_best", "figure_fig09_best"}
+# an edit of one scenario's override: that scenario's jobs from the modal stage on, and the map
+_SCENARIO_FROM_MODAL = {"modal", "reduction", "synthesis", "closedloop", "lqr", "montecarlo", "margins",
+                        "margins_check", "control_claims", "scenario_tables", "stability"}
+
 # README.md, "Which rules rerun after an edit of the paper case".
 EXPECTED = {
-    "beam.elements": _FROM_MODAL | {"sweep", "figure_fig02"},
-    "piezo.e31": _FROM_MODAL,
+    "beam.elements": _FROM_MODAL | {"sweep", "figure_fig02"} | SCENARIO_RULES | MAP,
+    "piezo.e31": _FROM_MODAL | SCENARIO_RULES | MAP,
     "lqr.q_scale": {"lqr", "montecarlo", "margins", "margins_check", "tables", "figure_fig08", "figure_fig11",
-                    "figure_fig12"},
+                    "figure_fig12"} | SCENARIO_RULES | MAP,
     "lqr.R": set(),
     # the paper case's damping is modal_ratios: the uniform ratio is not passed to any rule
+    # (uniform_low sets its own ratio, same keeps modal_ratios)
     "damping.ratio": set(),
-    # the margins do not read the Monte Carlo: only the check of the samples against them reruns
-    "montecarlo.samples": {"montecarlo", "margins_check", "tables", "figure_fig08"},
-    "figures.style": FIGURES,
-    "figures.dpi": FIGURES,
-    "src/piezofgm/plotting/": FIGURES,
+    # the margins do not read the Monte Carlo: only the check of the samples against them reruns;
+    # neither does the stability stage (nor, so, the boundary)
+    "montecarlo.samples": {"montecarlo", "margins_check", "tables", "figure_fig08", "scenario_tables"}
+                          | (MAP - {"stability_boundary"}),
+    "figures.style": FIGURES | MAP,
+    "figures.dpi": FIGURES | MAP,
+    "src/piezofgm/plotting/": FIGURES | MAP,
+    "scenarios.uniform_low.damping.ratio": _SCENARIO_FROM_MODAL | MAP,
 }
-ALL_RULES = _FROM_MODAL | FIGURES | {"materials", "sweep"}
+ALL_RULES = _FROM_MODAL | FIGURES | {"materials", "sweep"} | SCENARIO_RULES | MAP
 
 
 def _readme_table() -> dict[str, set[str]]:
@@ -101,8 +114,11 @@ def test_rewritten_config_with_same_values_plans_nothing(wd):
 
 def _edit(key, change):
     def edit(c):
-        section, name = key.split(".")
-        c[section][name] = change(c[section][name])
+        *sections, name = key.split(".")
+        node = c
+        for section in sections:
+            node = node[section]
+        node[name] = change(node[name])
 
     return edit
 
@@ -118,6 +134,7 @@ def _edit(key, change):
         ("beam.elements", lambda v: 10),
         ("figures.style", lambda v: "classic"),
         ("figures.dpi", lambda v: v + 10),
+        ("scenarios.uniform_low.damping.ratio", lambda v: v * 0.8),
     ],
 )
 def test_an_edit_reruns_the_rules_of_the_readme_table(wd, key, change):

@@ -37,7 +37,7 @@ def main(snakemake):
         return
     inputs = {key: [xr.load_dataset(f) for f in snakemake.input[key]]
               for key in ("closedloop", "montecarlo", "margins", "lqr")}
-    with open(snakemake.input.control_claims, newline="") as fh:
+    with open(snakemake.input.control_claims[0], newline="") as fh:
         fragment = list(csv.DictReader(fh))
     comparison, claims = tables(**inputs, fragment=fragment, params=params)
     for r in claims.rows:

@@ -181,3 +181,17 @@ def test_an_unstable_sample_inside_the_certified_box_is_an_error(modal, reductio
     assert float(ds["guaranteed_margin"].sel(controller="open_loop")) > 0.5
     with pytest.raises(RuntimeError, match=r"stage margins_check, n = 2, controller open_loop: 1 Monte Carlo"):
         check_samples(ds, _mc_artifact([[1, 0]], [0.3, 0.5]))
+
+
+def test_a_static_residual_in_the_uncertain_model_is_not_counted_twice(modal, reduction):
+    # reduction.error_bound.kind = static_corrected puts the truncated modes' static residual in
+    # M's [V, f] -> [y, v_s] feedthrough; the margins close the loop on the kept modes of M plus
+    # the truncated modes themselves, so the residual must not change them
+    D = reduction["M_D"].values.copy()
+    D[-2:, -2:] = [[2e-11, 5e-11], [3e-6, 8e-6]]  # of the order of the paper case's residuals
+    corrected = reduction.copy()
+    corrected["M_D"] = (reduction["M_D"].dims, D, reduction["M_D"].attrs)
+    K = {"open_loop": np.zeros(2 * MODES)}
+    plain = stability_margins(modal, reduction, K, MARGIN_PARAMS)
+    with_residual = stability_margins(modal, corrected, K, MARGIN_PARAMS)
+    np.testing.assert_allclose(with_residual["guaranteed_margin"], plain["guaranteed_margin"], rtol=1e-9)

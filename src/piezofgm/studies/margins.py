@@ -13,6 +13,7 @@ from __future__ import annotations
 import logging
 from typing import Any, Mapping
 
+import control
 import numpy as np
 import xarray as xr
 
@@ -45,6 +46,13 @@ def _margin_of(cl, blocks, w: np.ndarray, mp: Mapping, seed: int, k_max: float, 
     dvec = res.destabilizing_delta if res.destabilizing_delta is not None else np.full(len(blocks), np.nan)
     return dict(margin=res.guaranteed_margin, mu_peak=res.mu_peak, w_peak=res.w_peak,
                 destab=res.destabilizing_scale, dvec=dvec, w=res.w, mu=res.mu_upper)
+
+
+def _without_residual(M, q: int):
+    """``M`` with no feedthrough from ``[V, f]`` to ``[y, v_s]`` (its uncertainty channels unchanged)."""
+    D = np.array(M.D, dtype=float)
+    D[q:, q:] = 0.0
+    return control.ss(M.A, M.B, M.C, D)
 
 
 def stability_margins(modal: ModalResult, reduction: xr.Dataset, controllers: Mapping[str, Any],
@@ -104,6 +112,10 @@ def stability_margins(modal: ModalResult, reduction: xr.Dataset, controllers: Ma
     r_omega = float(attrs.get(Reduction.R_OMEGA_ATTR, np.nan))
     r_zeta = float(attrs.get(Reduction.R_ZETA_ATTR, np.nan))
     Mr, blocks = mg.real_blocks_model(unc)
+    # The loop is the kept modes of M plus the truncated modes (``extra``) exactly: a static
+    # residual of the truncated modes in M's feedthrough (reduction.error_bound.kind =
+    # static_corrected) is part of ``extra`` already, and is dropped here.
+    Mr = _without_residual(Mr, blocks.n_channels)
     q, block_names = blocks.n_channels, blocks.names
     extra = modal_state_space(modal, list(range(modes, modal.n_modes))) if modal.n_modes > modes else None
     w = np.geomspace(float(params["w_min"]), float(params["w_max"]), int(mp["grid_points"]))

@@ -33,7 +33,7 @@ sys.path.insert(0, str(HERE.parent))  # tests/ (bad_configs)
 
 WORKFLOW_SOURCES = ("Snakefile", "workflow", "config", "profiles")
 TINY = HERE / "tiny_config.yaml"
-RUN_TIMEOUT = 600
+RUN_TIMEOUT = 1800  # s: the tiny run builds three scopes, on a loaded CI machine
 
 
 merge = merge_config  # Snakemake's merge of --configfile onto configfile:

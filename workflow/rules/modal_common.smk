@@ -193,8 +193,13 @@ def scope_feasible(scope):
     scope = getattr(scope, "scope", scope)
     for n in scope_n(scope):
         for kind in ("nominal", "robust"):
-            out = checkpoints.synthesis.get(scope=scope, kind=kind, n=n).output
-            if not is_feasible(xr.load_dataset(out[0])):
+            path = Path(f"{scope}/synthesis/{kind}_n{n}.nc")
+            if not path.exists():  # wait for the checkpoint (the DAG is re-evaluated then)
+                path = checkpoints.synthesis.get(scope=scope, kind=kind, n=n).output[0]
+            # an existing record is read as it is, so that a dry run after an edit shows
+            # every job downstream (an edit that makes a feasible design infeasible, or
+            # the reverse, takes effect in the run after the one rebuilding it)
+            if not is_feasible(xr.load_dataset(path)):
                 return False
     return True
 
@@ -208,6 +213,8 @@ def tables_input(stage):
             return []
         if stage == "control_claims":
             return [f"{wc.scope}/claims/control_claims.csv"]
+        if stage == "margins_check":  # not read: the samples' check is part of a scope's results
+            return [f"{wc.scope}/margins/check_n{n}.nc" for n in scope_n(wc.scope)]
         return [f"{wc.scope}/{stage}/{stage}_n{n}.nc" for n in scope_n(wc.scope)]
 
     return files

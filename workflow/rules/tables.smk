@@ -20,6 +20,7 @@ for _rule, _scope, _flagged in (
             margins=tables_input("margins"),
             lqr=tables_input("lqr"),
             control_claims=tables_input("control_claims"),
+            margins_check=tables_input("margins_check"),
             synthesis=synthesis_records,
         output:
             **tables_outputs("{scope}", _flagged),

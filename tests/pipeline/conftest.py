@@ -242,7 +242,7 @@ def rules_of_tiny_run(tiny_run) -> set[str]:
     return rule_names(tiny_run)
 
 
-_JOB = re.compile(r"^(?:local)?rule (?P<rule>\w+):\n(?P<body>(?:[ \t]+.*\n?)*)", re.M)
+_JOB = re.compile(r"^(?:local)?(?:rule|checkpoint) (?P<rule>\w+):\n(?P<body>(?:[ \t]+.*\n?)*)", re.M)
 
 
 def planned_job_list(workdir: Path, *args: str) -> list[dict]:

@@ -58,7 +58,8 @@ def test_editing_one_scenario_reruns_its_affected_jobs_and_the_map_only(tiny_run
 def test_an_unchanged_scenario_section_rewritten_plans_nothing(tiny_run, tmp_path):
     wd = copy_run(tiny_run, tmp_path / "wf")
     cfg = read_config(wd)
-    cfg["scenarios"] = {k: cfg["scenarios"][k] for k in reversed(list(cfg["scenarios"]))}
+    # the same overrides, their keys in another order (the order of the scenarios is the map's row order)
+    cfg["scenarios"] = {name: {k: over[k] for k in reversed(list(over))} for name, over in cfg["scenarios"].items()}
     write_config(wd, cfg)
     assert planned_job_list(wd) == []
 

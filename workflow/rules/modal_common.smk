@@ -194,7 +194,9 @@ def scope_feasible(scope):
     for n in scope_n(scope):
         for kind in ("nominal", "robust"):
             path = Path(f"{scope}/synthesis/{kind}_n{n}.nc")
-            if not path.exists():  # wait for the checkpoint (the DAG is re-evaluated then)
+            if (
+                not path.exists()
+            ):  # wait for the checkpoint (the DAG is re-evaluated then)
                 path = checkpoints.synthesis.get(scope=scope, kind=kind, n=n).output[0]
             # an existing record is read as it is, so that a dry run after an edit shows
             # every job downstream (an edit that makes a feasible design infeasible, or
@@ -213,7 +215,9 @@ def tables_input(stage):
             return []
         if stage == "control_claims":
             return [f"{wc.scope}/claims/control_claims.csv"]
-        if stage == "margins_check":  # not read: the samples' check is part of a scope's results
+        if (
+            stage == "margins_check"
+        ):  # not read: the samples' check is part of a scope's results
             return [f"{wc.scope}/margins/check_n{n}.nc" for n in scope_n(wc.scope)]
         return [f"{wc.scope}/{stage}/{stage}_n{n}.nc" for n in scope_n(wc.scope)]
 

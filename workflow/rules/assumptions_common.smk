@@ -47,9 +47,19 @@ def captioned_figure(fig, category, item=None):
     ]
 
 
+def assumptions_ranking():
+    """The ranking the assumptions checkpoint wrote. A job run on its own (cluster,
+    sandbox) reads the ranking it was given: the checkpoint counts as complete only
+    when all its outputs are there, and would otherwise be rerun inside the job."""
+    path = f"{RESULTS}/tables/assumptions_ranking.csv"
+    if workflow.remote_exec and Path(path).exists():
+        return path
+    return checkpoints.assumptions.get().output.ranking
+
+
 def best_scenario_name():
     """The best scenario, from the ranking the assumptions checkpoint wrote."""
-    with open(checkpoints.assumptions.get().output.ranking, newline="") as fh:
+    with open(assumptions_ranking(), newline="") as fh:
         rows = [r for r in csv.DictReader(fh) if r["best"] == "True"]
     return rows[0]["scenario"]
 
@@ -64,7 +74,7 @@ def best_figure_input(fig):
         name = best_scenario_name()
         return {
             kind: f"{scope_of(name)}/{stage}/{stage}_n{scenario_nref(name)}.nc",
-            "ranking": checkpoints.assumptions.get().output.ranking,
+            "ranking": assumptions_ranking(),
         }
 
     return inputs

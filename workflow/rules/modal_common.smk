@@ -194,6 +194,12 @@ def scope_feasible(scope):
     for n in scope_n(scope):
         for kind in ("nominal", "robust"):
             path = Path(f"{scope}/synthesis/{kind}_n{n}.nc")
+            if not path.exists() and workflow.remote_exec:
+                # a job run on its own (cluster, sandbox) holds the records only
+                # where the main process declared them, i.e. for a scope without
+                # controllers (synthesis_records); the checkpoint would rebuild
+                # the scope's designs inside the job
+                continue
             if (
                 not path.exists()
             ):  # wait for the checkpoint (the DAG is re-evaluated then)

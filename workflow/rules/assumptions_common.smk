@@ -6,7 +6,12 @@ import csv
 from piezofgm.studies.scenarios import expand_scenarios
 
 # Scenario name -> its dotted overrides (scenario_defaults included); the paper case first.
-MAP_OVERRIDES = {PAPER: {}, **expand_scenarios(config)}
+# The scenarios in their order (the map's row order); each one's overrides sorted by
+# key, so that a param of the map rules does not change when the keys of an unchanged
+# scenario are written in another order (which would rerun the map).
+MAP_OVERRIDES = {
+    name: dict(sorted(over.items())) for name, over in expand_scenarios(config).items()
+}
 MAP_SCENARIOS = list(MAP_OVERRIDES)
 
 

@@ -58,7 +58,11 @@ EXPECTED = {
                           | (MAP - {"stability_boundary"}),
     "figures.style": FIGURES | MAP,
     "figures.dpi": FIGURES | MAP,
-    "src/piezofgm/plotting/": FIGURES | MAP,
+    # the code digest of a rule covers the import closure of its script: stability.py imports
+    # piezofgm.studies.stability, which draws the boundary with piezofgm.plotting; table1.py and
+    # tables.py (rules table1, tables, scenario_tables) import piezofgm.studies.captions, which
+    # imports piezofgm.studies.assumptions and .stability (the map's caption values)
+    "src/piezofgm/plotting/": FIGURES | MAP | {"table1", "tables", "scenario_tables", "stability"},
     "scenarios.uniform_low.damping.ratio": _SCENARIO_FROM_MODAL | MAP,
 }
 ALL_RULES = _FROM_MODAL | FIGURES | {"materials", "sweep"} | SCENARIO_RULES | MAP
@@ -180,7 +184,7 @@ def test_rebuilt_upstream_with_identical_content_triggers_nothing(wd):
 
 def test_library_code_change_reruns_the_rules_importing_it(wd, monkeypatch):
     # A copy of the library, first identical (nothing to do), then with a
-    # change in the plotting package: exactly the figure rules rerun.
+    # change in the plotting package: exactly the rules whose code imports it rerun.
     import shutil
 
     import conftest

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import importlib.util
 import json
 import re
@@ -115,19 +116,54 @@ def test_the_host_name_check_finds_a_short_host_name(built, tmp_path):
 
 
 def _caption_title(name):
-    """The bold opening words of workflow/report/<name>.rst, up to the first period."""
+    """The fixed opening words of the caption template workflow/report/<name>.rst: its
+    first bold words up to a period, or, when its bold words are filled in by the job
+    (figure_best.rst), its opening italic words."""
     text = (ROOT / "workflow" / "report" / f"{name}.rst").read_text()
-    m = re.search(r"\*\*(.+?\.)", text, re.S)
+    m = re.search(r"\*\*([^*{]+?\.)", text, re.S) or re.match(r"\*([^*{]+)\*", text)
     return " ".join(m[1].split())
+
+
+# The caption templates a report item's job renders, where they are not the item's own
+# workflow/report/<stem>.rst (assumptions.smk: the map figure is captioned as
+# assumptions_map; a best-scenario figure joins figure_best.rst and its figure's template).
+CAPTION_TEMPLATES = {
+    "figures/assumptions.png": ["assumptions_map"],
+    **{f"figures/{fig}_best.png": ["figure_best", fig] for fig in ("fig05", "fig06", "fig09")},
+}
+# Built files that are not report items: the ranking of the map's scenarios, which the
+# assumptions checkpoint writes for the best-scenario figures.
+NOT_REPORT_ITEMS = {"tables/assumptions_ranking.csv"}
+
+
+def _report_captions(html):
+    """{path: rendered caption} of the report's results (the JSON of its results script)."""
+    start = html.index("var results = {") + len("var results = ")
+    results, _ = json.JSONDecoder().raw_decode(html[start:])
+    return {Path(path).as_posix(): res["caption"] or "" for path, res in results.items()}
 
 
 def test_report_has_every_figure_and_table_with_its_caption(built):
     run_snakemake(built, "--report", "results/report.html")
     html = (built / "results" / "report.html").read_text(errors="replace")
-    items = sorted({p.stem for p in (built / "results" / "figures").glob("fig*.png")})
-    items += sorted(p.stem for p in (built / "results" / "tables").glob("*.csv"))
+    results = built / "results"
+    items = sorted(p.relative_to(results).as_posix() for p in (results / "figures").glob("*.png"))
+    items += sorted(p.relative_to(results).as_posix() for p in (results / "tables").glob("*.csv"))
+    items = [i for i in items if i not in NOT_REPORT_ITEMS]
     assert items, "no figures or tables built"
-    missing = [name for name in items if _caption_title(name) not in html]
+    assert {"figures/fig05_best.png", "figures/stability_boundary.png", "tables/assumptions.csv"} <= set(items)
+    captions = _report_captions(html)
+    with open(results / "tables" / "assumptions_ranking.csv", newline="") as fh:
+        best = [r["scenario"] for r in csv.DictReader(fh) if r["best"] == "True"][0]
+    missing = []
+    for item in items:
+        found = [c for p, c in captions.items() if p == f"results/{item}" or p.endswith(f"/results/{item}")]
+        caption = " ".join(found[0].split()) if found else ""
+        templates = CAPTION_TEMPLATES.get(item, [Path(item).stem])
+        words = [_caption_title(t) for t in templates]
+        if item in {f"figures/{fig}_best.png" for fig in ("fig05", "fig06", "fig09")}:
+            words.append(best)
+        missing += [(item, w) for w in words if w not in caption]
     assert not missing, f"not in the report with their caption: {missing}"
     assert "Driven by" in html
 
@@ -154,11 +190,23 @@ def test_archive_then_verify(built, tmp_path):
 
     # The resolved configuration is gathered from the artifacts; each of its
     # values is the run's (the config file the run was given, checked as the
-    # Snakefile checks it), and it names the archive.
+    # Snakefile checks it), and it names the archive. A scenario's artifacts
+    # record that scenario's configuration, under scenario_configs.<name>: each
+    # of those values is the scenario's (the paper case with its overrides).
+    from piezofgm.studies.scenarios import scenario_configs
+
     resolved = _resolved(path)
-    run = _leaves(check_pipeline_config(read_config(built)))
+    given = check_pipeline_config(read_config(built))
+    run = _leaves(given)
+    built_scenarios = {p.name for p in (built / "results" / "scenarios").iterdir() if p.is_dir()}
+    assert built_scenarios, "the run built no scenario"
+    assert set(resolved.get("scenario_configs", {})) == built_scenarios
+    run.update(_leaves({"scenario_configs": {n: c for n, c in scenario_configs(given).items()
+                                             if n in built_scenarios}}))
     leaves = _leaves(resolved)
     assert {"beam.length", "reduction.modes", "montecarlo.samples", "simulation.dt"} <= set(leaves)
+    for name in built_scenarios:
+        assert f"scenario_configs.{name}.beam.length" in leaves
     assert {k: v for k, v in leaves.items() if run.get(k) != v} == {}
     assert path.name == f"piezofgm-{archive.artifacts.config_digest(resolved)}.tar.gz"
     assert archive.verify(path) == []

@@ -12,44 +12,36 @@ from piezofgm.studies.scenarios import infeasible_tables
 from piezofgm.studies.tables import tables
 
 
-def write_infeasible(snakemake, params, log):
-    """The tables of a scope without controllers, from its synthesis records alone."""
-    comparison, claims = infeasible_tables([xr.load_dataset(f) for f in snakemake.input.synthesis])
-    out = snakemake.output
-    for table, csv_path, md_path in ((comparison, out.comparison_csv, out.comparison_md),
-                                     (claims, out.claims_csv, out.claims_md)):
-        artifacts.write_table(table.rows, csv_path, md_path, config=params, title=table.title, source="tables",
-                              columns=table.columns)
-    for r in claims.rows:
-        log.info("%s: %s -> %s", r["claim"], r["metric"], r["holds"])
-    for path in (out.comparison_caption, out.claims_caption):
-        with artifacts.atomic_path(path) as tmp, open(tmp, "w") as fh:
-            fh.write("No controller comparison: a design of this scenario found no verified controller "
-                     "(claims.csv states which, and why).\n")
+NO_COMPARISON = ("No controller comparison: a design of this scenario found no verified controller "
+                 "(claims.csv states which, and why).\n")
 
 
 def main(snakemake):
     log = pipeline_io.get_logger(snakemake)
     params = pipeline_io.params_dict(snakemake)
     templates = params.pop("caption_templates")
-    if len(snakemake.input.synthesis) > 0:  # a scope whose designs found no verified controller
-        write_infeasible(snakemake, params, log)
-        return
-    inputs = {key: [xr.load_dataset(f) for f in snakemake.input[key]]
-              for key in ("closedloop", "montecarlo", "margins", "lqr")}
-    with open(snakemake.input.control_claims[0], newline="") as fh:
-        fragment = list(csv.DictReader(fh))
-    comparison, claims = tables(**inputs, fragment=fragment, params=params)
-    for r in claims.rows:
-        log.info("%s: %s = %s -> %s", r["claim"], r["metric"], r["value"], r["holds"])
     out = snakemake.output
+    if len(snakemake.input.synthesis) > 0:  # a scope whose designs found no verified controller
+        comparison, claims = infeasible_tables([xr.load_dataset(f) for f in snakemake.input.synthesis])
+    else:
+        inputs = {key: [xr.load_dataset(f) for f in snakemake.input[key]]
+                  for key in ("closedloop", "montecarlo", "margins", "lqr")}
+        with open(snakemake.input.control_claims[0], newline="") as fh:
+            fragment = list(csv.DictReader(fh))
+        comparison, claims = tables(**inputs, fragment=fragment, params=params)
+    for r in claims.rows:
+        log.info("%s: %s = %s -> %s", r["claim"], r["metric"], r.get("value", ""), r["holds"])
     for table, csv_path, md_path in ((comparison, out.comparison_csv, out.comparison_md),
                                      (claims, out.claims_csv, out.claims_md)):
         artifacts.write_table(table.rows, csv_path, md_path, config=params, title=table.title, source="tables",
                               columns=table.columns)
     for item, key, path in (("control_comparison", "comparison", out.comparison_caption),
                             ("claims", "claims", out.claims_caption)):
-        write_caption(path, {**params, "caption_template": templates[key]}, caption_values(item, inputs))
+        if len(snakemake.input.synthesis) > 0:
+            with artifacts.atomic_path(path) as tmp, open(tmp, "w") as fh:
+                fh.write(NO_COMPARISON)
+        else:
+            write_caption(path, {**params, "caption_template": templates[key]}, caption_values(item, inputs))
 
 
 if __name__ == "__main__":

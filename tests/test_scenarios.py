@@ -107,9 +107,11 @@ def test_the_slurm_profile_groups_no_rule_of_a_scope():
     prof = yaml.safe_load((ROOT / "profiles" / "slurm" / "config.yaml").read_text())
     scoped = set()
     for f in (ROOT / "workflow" / "rules").glob("*.smk"):
-        for m in re.finditer(r"^rule (\w+):\n(?:(?:[ \t]+.*)?\n)*?\s+output:\n\s+[^\n]*\{scope\}", f.read_text(),
-                             re.M):
-            scoped.add(m[1])
+        # one block per rule (or checkpoint): its header line up to the next top-level line
+        for name, body in re.findall(r"^(?:rule|checkpoint) (\w+):\n((?:[ \t]+.*\n|\n)*)", f.read_text(), re.M):
+            output = re.search(r"^\s+output:\n((?:\s{8,}.*\n)+)", body, re.M)
+            if output and "{scope}" in output[1]:
+                scoped.add(name)
     assert {"modal", "reduction", "synthesis", "montecarlo"} <= scoped
     assert not scoped & set(prof.get("groups", {})), "a group would merge the jobs of several scenarios"
 

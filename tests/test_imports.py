@@ -24,6 +24,7 @@ ALLOWED = {
     "materials": set(),
     "tables": set(),
     "claims": set(),
+    "margins_check": set(),
     "figures_modal": {"matplotlib"},
     "figures_control": {"matplotlib"},
     "figures_robustness": {"matplotlib"},

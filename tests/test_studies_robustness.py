@@ -16,7 +16,8 @@ import xarray as xr
 
 import piezofgm
 from piezofgm.models.lft import modal_lft_from_result, uncertain_model_to_dataset
-from piezofgm.studies.margins import check_samples, stability_margins
+from piezofgm.studies.margins import stability_margins
+from piezofgm.studies.margins_check import check_samples
 from piezofgm.studies.montecarlo import monte_carlo
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

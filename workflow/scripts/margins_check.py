@@ -1,11 +1,11 @@
 """Stage `margins_check` (one n): the Monte Carlo samples checked against the guaranteed margins
-(piezofgm.studies.margins.check_samples)."""
+(piezofgm.studies.margins_check.check_samples)."""
 
 import xarray as xr
 
 import pipeline_io
 from piezofgm.io import artifacts
-from piezofgm.studies.margins import check_samples
+from piezofgm.studies.margins_check import check_samples
 
 
 def main(snakemake):

@@ -18,6 +18,7 @@ thickness           Fig. 5: the nominal controller designed for several piezo-la
 lqr                 LQR/LQG designs matched to the robust controller
 montecarlo          Monte Carlo robustness of the closed loops
 margins             structured-singular-value stability margins
+margins_check       the Monte Carlo samples checked against the guaranteed margins
 claims              the claims fragment of the control stages
 tables              the controller comparison and the claims table
 figures_modal       Figs. 1-4 (beam, frequencies, mode shapes, uncontrolled responses)
@@ -50,7 +51,7 @@ _LAZY = {
     "match_weights": "lqr",
     "monte_carlo": "montecarlo",
     "stability_margins": "margins",
-    "check_samples": "margins",
+    "check_samples": "margins_check",
     "control_claims": "claims",
     "control_comparison": "tables",
     "claims_table": "tables",

@@ -4,8 +4,9 @@ For the real modal uncertainty of the reduced modes (the truncation blocks of
 the design model set to zero: the truncated modes are kept exactly, as the
 FE gives them), each controller's closed loop with the full-order model gets
 a guaranteed margin (1 / max mu upper bound) and a destabilising
-perturbation. The margins do not read the Monte Carlo: :func:`check_samples`
-(stage ``margins_check``) checks its samples against the guarantee.
+perturbation. The margins do not read the Monte Carlo:
+:func:`piezofgm.studies.margins_check.check_samples` (stage ``margins_check``)
+checks its samples against the guarantee.
 """
 
 from __future__ import annotations
@@ -20,13 +21,12 @@ import xarray as xr
 from piezofgm.beam.modal import ModalResult
 from piezofgm.io import artifacts
 from piezofgm.io.names import Margins as MG
-from piezofgm.io.names import MonteCarlo as MC
 from piezofgm.io.names import Reduction
 from piezofgm.models.lft import uncertain_model_from_dataset
 from piezofgm.models.statespace import modal_state_space
 from piezofgm.robustness import margins as mg
 
-__all__ = ["stability_margins", "check_samples"]
+__all__ = ["stability_margins"]
 
 _LOG = logging.getLogger("piezofgm.stage")
 _v = artifacts.variable
@@ -164,61 +164,3 @@ def _summary(rows: list[dict], k_max: float, n: float) -> dict:
         "search_limit": _v((), k_max, "1", "largest perturbation size searched (a modal parameter stays > 0)"),
         MG.N: MG.N.variable((), n),
     }
-
-
-def check_samples(margins: xr.Dataset, montecarlo: xr.Dataset) -> xr.Dataset:
-    """The Monte Carlo samples of one case checked against its guaranteed margins.
-
-    No modal-level sample inside the guaranteed box (``max |d| <`` the
-    margin) may be unstable: such a sample would contradict the bound.
-
-    Parameters
-    ----------
-    margins : xarray.Dataset
-        The margins stage's artifact (``guaranteed_margin`` per controller, ``n``).
-    montecarlo : xarray.Dataset
-        The montecarlo stage's artifact: ``modal_box_size`` and ``modal_stable``.
-
-    Returns
-    -------
-    xarray.Dataset
-        Per controller of the margins: ``montecarlo_upper_bound`` (smallest
-        ``max |d|`` of an unstable sample, inf if none) and
-        ``montecarlo_unstable_inside`` (0).
-
-    Raises
-    ------
-    RuntimeError
-        If an unstable sample lies inside the guaranteed box.
-
-    Examples
-    --------
-    >>> import xarray as xr
-    >>> mg_ds = xr.Dataset({"guaranteed_margin": ("controller", [2.0]), "n": ((), 2.0)},
-    ...                    coords={"controller": ["robust"]})
-    >>> mc_ds = xr.Dataset({"modal_box_size": ("sample", [0.5, 3.0]),
-    ...                     "modal_stable": (("controller", "sample"), [[1, 0]])},
-    ...                    coords={"controller": ["robust"]})
-    >>> float(check_samples(mg_ds, mc_ds)["montecarlo_upper_bound"].sel(controller="robust"))
-    3.0
-    """
-    case = f"stage margins_check, n = {float(margins[MG.N]):g}"
-    box = montecarlo[MC.MODAL_BOX_SIZE].values
-    names = [str(c) for c in margins[MG.CONTROLLER].values]
-    upper, inside = [], []
-    for c in names:
-        stable = montecarlo[MC.level("modal", MC.STABLE)].sel(controller=c).values.astype(bool)
-        margin = float(margins[MG.GUARANTEED_MARGIN].sel(controller=c))
-        unstable = box[~stable]
-        upper.append(float(unstable.min()) if unstable.size else np.inf)
-        inside.append(int(np.sum(~stable & (box < margin))))
-        if inside[-1]:
-            raise RuntimeError(f"{case}, controller {c}: {inside[-1]} Monte Carlo samples inside the guaranteed "
-                               f"box (max |d| < {margin:.4g}) are unstable: the margin bound is contradicted")
-    return xr.Dataset({
-        "montecarlo_upper_bound": _v(("controller",), upper, "1",
-                                     "smallest max |d| of an unstable Monte Carlo sample (inf: none unstable)"),
-        "montecarlo_unstable_inside": _v(("controller",), inside, "1",
-                                         "unstable Monte Carlo samples inside the guaranteed box (must be 0)"),
-        MG.N: MG.N.variable((), float(margins[MG.N])),
-    }, coords={MG.CONTROLLER: MG.CONTROLLER.coord(np.array(names, dtype=str))})

@@ -45,6 +45,42 @@ def test_the_error_lists_every_search_tried():
         robust_hinfsyn_lmi(hand_plant(1.5), 1, 1, [UncertaintyBlock("real", 1)], fallback=False)
 
 
+def test_searches_of_one_prescaling_share_their_levels(monkeypatch):
+    # One real block: the per-block and the scalar searches prescale alike, so the
+    # four searches of the plan share the levels solved before any rescaling.
+    # c = 1.5 has no certified controller. Searches 1 and 3 solve the grid
+    # [-3, 3] in steps of 1 (log10 of the internal scale, 7 points, all
+    # infeasible), searches 2 and 4 the grid [-6, 6] in steps of 0.5 (25 points,
+    # the 7 among them), whose best level lies at an edge, so that each extends
+    # it by its three steps (28 points) before it rescales. Shared: search 2
+    # reuses 7 points, search 3 all 7, search 4 all 28 of search 2's: 42 solves
+    # fewer, and the same searches with the same outcome.
+    import piezofgm.synthesis.robust as robust
+    from piezofgm.synthesis.lmis import LMIProblem
+
+    solves = []
+    real_solve = LMIProblem.solve
+
+    def counted(self, prob, solver, options):
+        solves.append(1)
+        return real_solve(self, prob, solver, options)
+
+    monkeypatch.setattr(LMIProblem, "solve", counted)
+
+    def run():
+        solves.clear()
+        with pytest.raises(SynthesisError, match="after 4 multiplier searches") as exc:
+            robust_hinfsyn_lmi(hand_plant(1.5), 1, 1, [UncertaintyBlock("real", 1)], multiplier="per_block")
+        return str(exc.value), len(solves)
+
+    shared_msg, shared = run()
+    real_once = robust._solve_once
+    monkeypatch.setattr(robust, "_solve_once", lambda *a, **k: real_once(*a, **{**k, "memos": None}))
+    plain_msg, plain = run()
+    assert shared_msg == plain_msg
+    assert plain - shared == 42
+
+
 def test_search_plan_widens_and_falls_back():
     plan = search_plan("per_block", 1e3, 5)
     assert [p["multiplier"] for p in plan] == ["per_block", "per_block", "scalar", "scalar"]

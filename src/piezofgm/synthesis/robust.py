@@ -198,9 +198,12 @@ def robust_hinfsyn_lmi(
                        check_int(beta_grid, "beta_grid", low=2), fallback=bool(fallback) and beta is None)
     t_start = time.perf_counter()
     tried: list[dict[str, Any]] = []
+    # the searches of the plan with the same prescaling share the LMI levels they
+    # solved before any rescaling: a fresh Core is the same for each of them
+    memos: dict[tuple, tuple[dict, dict]] = {}
     for k, step in enumerate(plan):
         try:
-            K, CL, alpha, info = _solve_once(P, nmeas, ncon, structure, **step, **common)
+            K, CL, alpha, info = _solve_once(P, nmeas, ncon, structure, **step, **common, memos=memos)
         except SynthesisError as exc:
             tried.append({**step, "error": str(exc)})
             continue
@@ -268,8 +271,13 @@ def _describe(step: Mapping[str, Any]) -> str:
 
 def _solve_once(P, nmeas, ncon, structure: UncertaintyStructure, *, multiplier: str, beta_range: float,
                 beta_grid: int, start: str, beta, backoff, retry, tol, stability_margin, eps, rho_factor,
-                beta_tol, dk_iterations, dk_rtol, n_vertices_max, n_samples, seed, solver, solver_options):
-    """One multiplier search of :func:`robust_hinfsyn_lmi`, then the back-off and verification."""
+                beta_tol, dk_iterations, dk_rtol, n_vertices_max, n_samples, seed, solver, solver_options,
+                memos: dict[tuple, tuple[dict, dict]] | None = None):
+    """One multiplier search of :func:`robust_hinfsyn_lmi`, then the back-off and verification.
+
+    ``memos`` maps a prescaling (its scale groups) to the levels and LMI values
+    solved with a Core of that prescaling before any rescaling of its
+    performance channels; a search of the same prescaling reuses them."""
     search_opts = dict(beta_range=beta_range, beta_tol=beta_tol, beta_grid=beta_grid,
                        dk_iterations=dk_iterations, dk_rtol=dk_rtol, start=start)
     t_start = time.perf_counter()
@@ -279,7 +287,8 @@ def _solve_once(P, nmeas, ncon, structure: UncertaintyStructure, *, multiplier: 
     # per-block multipliers use one prescaling per block (better conditioned).
     scale_groups = sizes if multiplier == "per_block" else ([sum(sizes)] if sizes else [])
     core = Core(P, nmeas, ncon, scale_groups, eps)
-    search = MultiplierSearch(core, sizes, solver, solver_options)
+    memo = None if memos is None else memos.setdefault(tuple(scale_groups), ({}, {}))
+    search = MultiplierSearch(core, sizes, solver, solver_options, memo=memo)
     info: dict[str, Any] = {"times": {"scaling": core.t_scaling, "build": core.t_build}}
     t0 = time.perf_counter()
     log_b, a_opt = search.run(beta, multiplier, **search_opts)
@@ -333,7 +342,7 @@ class MultiplierSearch:
 
     Each evaluation solves the level-minimisation LMI of ``core`` at fixed
     multipliers, given as ``log10`` of the per-block multipliers in scaled units;
-    levels and LMI solutions are memoised (the memo is cleared when the
+    levels and LMI solutions are memoised (a new memo is started when the
     performance channels are rescaled, which changes the LMI).
 
     Attributes
@@ -344,9 +353,14 @@ class MultiplierSearch:
         One record per LMI solve (``beta`` in user units, ``alpha``, ``status``, ``time``).
     dk_records : list of dict
         One record per D-K iteration.
+
+    ``memo`` (levels, LMI values) may be shared by searches whose cores are
+    built alike: it is used until the performance channels are rescaled, then
+    the search goes on with a memo of its own.
     """
 
-    def __init__(self, core: Core, sizes: Sequence[int], solver: str, solver_options: dict[str, Any]):
+    def __init__(self, core: Core, sizes: Sequence[int], solver: str, solver_options: dict[str, Any],
+                 memo: tuple[dict, dict] | None = None):
         self.core = core
         self.sizes = list(sizes)
         self.nb = len(self.sizes)
@@ -358,8 +372,9 @@ class MultiplierSearch:
         self.conv = np.array([sc.to[int(np.sum(self.sizes[:b]))] ** 2 * perf_ratio for b in range(self.nb)])
         self.evals: list[dict[str, Any]] = []
         self.dk_records: list[dict[str, Any]] = []
-        self._levels: dict[tuple, float] = {}
-        self._solutions: dict[tuple, dict[str, Any]] = {}
+        self._levels: dict[tuple, float]
+        self._solutions: dict[tuple, dict[str, Any]]
+        self._levels, self._solutions = memo if memo is not None else ({}, {})
 
     def channel_beta(self, bs) -> np.ndarray:
         """Per-block multipliers repeated over the channels of each block."""
@@ -396,11 +411,10 @@ class MultiplierSearch:
 
     def rescale(self, level_scaled: float) -> bool:
         """Rescale the performance channels if ``level_scaled`` is far from one
-        (:meth:`Core.rescale_performance`); clears the memo. True if rescaled."""
+        (:meth:`Core.rescale_performance`), then goes on with a memo of its own. True if rescaled."""
         if not self.core.rescale_performance(level_scaled):
             return False
-        self._levels.clear()
-        self._solutions.clear()
+        self._levels, self._solutions = {}, {}  # a shared memo stays as it was
         return True
 
     def run(self, beta, multiplier: str, *, beta_range: float, beta_grid: int, beta_tol: float,

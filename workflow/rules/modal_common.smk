@@ -182,14 +182,28 @@ def tables_outputs(scope, flagged):
     )
 
 
-def scope_feasible(scope):
-    """Whether every design of a scope (its directory, or a job's wildcards) has a
-    verified controller (the synthesis checkpoint's records; with
-    control.on_infeasible: record one may have none)."""
+_FEASIBLE = {}
+
+
+def record_feasible(path):
+    """Whether the synthesis record at ``path`` holds a controller; each version of
+    the file (its modification time and size) is read once per Snakemake run,
+    since the input functions that ask are called at every update of the DAG."""
     import xarray as xr
 
     from piezofgm.studies.synthesis import is_feasible
 
+    st = Path(path).stat()
+    key = (str(path), st.st_mtime_ns, st.st_size)
+    if key not in _FEASIBLE:
+        _FEASIBLE[key] = is_feasible(xr.load_dataset(path))
+    return _FEASIBLE[key]
+
+
+def scope_feasible(scope):
+    """Whether every design of a scope (its directory, or a job's wildcards) has a
+    verified controller (the synthesis checkpoint's records; with
+    control.on_infeasible: record one may have none)."""
     scope = getattr(scope, "scope", scope)
     for n in scope_n(scope):
         for kind in ("nominal", "robust"):
@@ -207,7 +221,7 @@ def scope_feasible(scope):
             # an existing record is read as it is, so that a dry run after an edit shows
             # every job downstream (an edit that makes a feasible design infeasible, or
             # the reverse, takes effect in the run after the one rebuilding it)
-            if not is_feasible(xr.load_dataset(path)):
+            if not record_feasible(path):
                 return False
     return True
 

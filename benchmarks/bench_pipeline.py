@@ -8,7 +8,9 @@ temporary directory, runs ``snakemake --cores N`` from scratch, then again
 
 * the wall-clock times of the three runs;
 * the job time per rule, from the ``benchmark:`` files
-  (results/benchmarks/<rule>/...), with the start-up cost of its jobs;
+  (results/benchmarks/<rule>/... for the paper case, "<rule> (scenarios)"
+  for the jobs of every scenario, results/scenarios/<name>/benchmarks/...),
+  with the start-up cost of its jobs;
 * the critical path: the longest chain of dependent jobs by job time (the
   jobs and their dependencies from a forced dry run, ``snakemake -n
   --forceall``: a job depends on the jobs producing its inputs). No schedule
@@ -75,8 +77,8 @@ def bench_seconds(tsv: Path) -> tuple[float, float]:
 def dry_run_jobs(text: str) -> list[dict]:
     """The jobs of a dry run's listing: rule, inputs, outputs, benchmark file."""
     jobs = []
-    for block in re.split(r"\n(?=(?:local)?rule \S+:\n)", "\n" + text):
-        m = re.match(r"\n?(?:local)?rule (\S+):\n", block)
+    for block in re.split(r"\n(?=(?:local)?(?:rule|checkpoint) \S+:\n)", "\n" + text):
+        m = re.match(r"\n?(?:local)?(?:rule|checkpoint) (\S+):\n", block)
         if not m:
             continue
         job = {"rule": m.group(1), "input": [], "output": [], "benchmark": None}
@@ -161,7 +163,8 @@ def per_rule(jobs: list[dict], seconds: dict[str, tuple[float, float]], scripts:
         if job["benchmark"] not in seconds:
             continue
         s, rss = seconds[job["benchmark"]]
-        r = out[job["rule"]]
+        scenario = job["benchmark"].startswith("results/scenarios/")
+        r = out[job["rule"] + (" (scenarios)" if scenario else "")]
         r["jobs"] += 1
         r["total_s"] += s
         r["max_s"] = max(r["max_s"], s)
@@ -199,7 +202,7 @@ def main() -> None:
     _, listing = timed(smk + ["-n", "--forceall"], work)
     jobs = dry_run_jobs(listing.stdout + listing.stderr)
     seconds = {str(t.relative_to(work)): bench_seconds(t)
-               for t in (work / "results" / "benchmarks").rglob("*.tsv")}
+               for t in (work / "results").rglob("*.tsv") if "benchmarks" in t.relative_to(work).parts}
     startup = startup_cost(work)
     scripts = rule_scripts(work)
     rules = per_rule(jobs, seconds, scripts, startup)

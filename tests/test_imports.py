@@ -25,6 +25,7 @@ ALLOWED = {
     "tables": set(),
     "claims": set(),
     "margins_check": set(),
+    "synthesis_records": set(),
     "figures_modal": {"matplotlib"},
     "figures_control": {"matplotlib"},
     "figures_robustness": {"matplotlib"},

@@ -191,12 +191,13 @@ def record_feasible(path):
     since the input functions that ask are called at every update of the DAG."""
     import xarray as xr
 
-    from piezofgm.studies.synthesis import is_feasible
+    from piezofgm.studies.synthesis_records import is_feasible
 
     st = Path(path).stat()
     key = (str(path), st.st_mtime_ns, st.st_size)
     if key not in _FEASIBLE:
-        _FEASIBLE[key] = is_feasible(xr.load_dataset(path))
+        with xr.open_dataset(path) as ds:  # reads the one variable asked for
+            _FEASIBLE[key] = is_feasible(ds)
     return _FEASIBLE[key]
 
 

@@ -13,6 +13,7 @@ modal               the FE modal database of one n, and the sweep of frequencies
 table1              the paper's Table 1 next to the computed frequencies
 reduction           full and reduced models, the uncertain LFT model, the truncation weight e(s)
 synthesis           nominal and robust H-infinity controllers with their acceptance checks
+synthesis_records   whether a synthesis artifact holds a controller, and the record of one without
 closedloop          open- and closed-loop impulse and frequency responses
 thickness           Fig. 5: the nominal controller designed for several piezo-layer thicknesses
 lqr                 LQR/LQG designs matched to the robust controller
@@ -45,6 +46,8 @@ _LAZY = {
     "read_paper_table": "table1",
     "reduce": "reduction",
     "synthesize": "synthesis",
+    "infeasible_record": "synthesis_records",
+    "is_feasible": "synthesis_records",
     "closed_loop_responses": "closedloop",
     "thickness_comparison": "thickness",
     "compare_lqr": "lqr",

@@ -293,13 +293,13 @@ def infeasible_tables(records: Sequence[xr.Dataset]):
 
     Examples
     --------
-    >>> from piezofgm.studies.synthesis import infeasible_record
+    >>> from piezofgm.studies.synthesis_records import infeasible_record
     >>> _, claims = infeasible_tables([infeasible_record("robust", 2.0, "the robust LMI is infeasible")])
     >>> [(r["claim"], r["holds"]) for r in claims.rows]
     [('robust controller certified (LMI search), n = 2', False)]
     """
     from piezofgm.io.names import Synthesis
-    from piezofgm.studies.synthesis import is_feasible
+    from piezofgm.studies.synthesis_records import is_feasible
     from piezofgm.studies.tables import CLAIMS_COLUMNS, COMPARISON_COLUMNS, Table
 
     rows = []

@@ -37,13 +37,12 @@ from piezofgm.models.statespace import (
     spectral_abscissa,
     statespace_to_dataset,
 )
+from piezofgm.studies.synthesis_records import KINDS, infeasible_record, is_feasible
 from piezofgm.synthesis import SynthesisError, hinfsyn_lmi, robust_hinfsyn_lmi
 from piezofgm.synthesis.verification import full_model_vertex_abscissa, scaled_small_gain_norm
 
 __all__ = ["KINDS", "synthesize", "infeasible_record", "is_feasible"]
 
-#: The designs of the stage.
-KINDS = ("nominal", "robust")
 
 _LOG = logging.getLogger("piezofgm.stage")
 
@@ -248,40 +247,3 @@ def synthesize(kind: str, modal: ModalResult, uncertain: UncertainModel | None, 
          Synthesis.REASON: Synthesis.REASON.variable((), "")})
     ds.attrs[Synthesis.KIND_ATTR] = kind
     return ds
-
-
-def infeasible_record(kind: str, n: float, reason: str) -> xr.Dataset:
-    """The artifact of a design without a controller (``control.on_infeasible: record``).
-
-    Parameters
-    ----------
-    kind : {'nominal', 'robust'}
-        The design.
-    n : float
-        Volume-fraction index of the case.
-    reason : str
-        The :class:`~piezofgm.synthesis.SynthesisError` message.
-
-    Returns
-    -------
-    xarray.Dataset
-        ``feasible`` = 0 and the ``reason``; attribute ``outcome = "infeasible"``.
-
-    Examples
-    --------
-    >>> ds = infeasible_record("robust", 2.0, "the robust LMI is infeasible")
-    >>> int(ds["feasible"]), ds.attrs["outcome"], is_feasible(ds)
-    (0, 'infeasible', False)
-    """
-    if kind not in KINDS:
-        raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
-    ds = xr.Dataset({Synthesis.FEASIBLE: Synthesis.FEASIBLE.variable((), np.int8(0)),
-                     Synthesis.REASON: Synthesis.REASON.variable((), str(reason)),
-                     Synthesis.N: Synthesis.N.variable((), float(n))})
-    ds.attrs.update({Synthesis.KIND_ATTR: kind, "outcome": "infeasible"})
-    return ds
-
-
-def is_feasible(ds: xr.Dataset) -> bool:
-    """Whether a synthesis artifact holds a verified controller (see :func:`infeasible_record`)."""
-    return Synthesis.FEASIBLE not in ds or bool(int(ds[Synthesis.FEASIBLE]) == 1)

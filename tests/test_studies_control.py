@@ -309,3 +309,24 @@ def test_thickness_comparison_solves_each_thickness_again():
         assert T0 == pytest.approx(static, rel=1e-4)
         np.testing.assert_allclose(ds["omega_modes"].sel(thickness=h).values, modal.omega, rtol=1e-12)
         assert int(ds["stable"].sel(thickness=h, controller="nominal")) == 1
+
+
+@pytest.mark.parametrize("feasible", [None, 0, 1])
+def test_a_record_reads_the_same_from_its_file_as_from_its_dataset(tmp_path, feasible):
+    # the workflow asks is_feasible of the file (netCDF4, one variable), the
+    # stages of the dataset (xarray): both must give the record's own value
+    import xarray as xr
+
+    from piezofgm.io import artifacts
+    from piezofgm.studies.synthesis_records import infeasible_record, is_feasible
+
+    ds = infeasible_record("robust", 2.0, "the robust LMI is infeasible")
+    if feasible is None:
+        ds = ds.drop_vars("feasible")
+    else:
+        ds["feasible"] = ds["feasible"].copy(data=np.int8(feasible))
+    path = tmp_path / "robust_n2.nc"
+    artifacts.write_netcdf(ds, path, config={}, title="record", source="synthesis")
+    expected = feasible != 0
+    assert is_feasible(xr.load_dataset(path)) is expected
+    assert is_feasible(path) is expected and is_feasible(str(path)) is expected

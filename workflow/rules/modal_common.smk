@@ -189,15 +189,12 @@ def record_feasible(path):
     """Whether the synthesis record at ``path`` holds a controller; each version of
     the file (its modification time and size) is read once per Snakemake run,
     since the input functions that ask are called at every update of the DAG."""
-    import xarray as xr
-
     from piezofgm.studies.synthesis_records import is_feasible
 
     st = Path(path).stat()
     key = (str(path), st.st_mtime_ns, st.st_size)
     if key not in _FEASIBLE:
-        with xr.open_dataset(path) as ds:  # reads the one variable asked for
-            _FEASIBLE[key] = is_feasible(ds)
+        _FEASIBLE[key] = is_feasible(path)  # reads the one variable asked for
     return _FEASIBLE[key]
 
 

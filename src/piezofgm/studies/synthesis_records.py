@@ -9,6 +9,8 @@ python-control).
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import xarray as xr
 
@@ -52,6 +54,35 @@ def infeasible_record(kind: str, n: float, reason: str) -> xr.Dataset:
     return ds
 
 
-def is_feasible(ds: xr.Dataset) -> bool:
-    """Whether a synthesis artifact holds a verified controller (see :func:`infeasible_record`)."""
-    return Synthesis.FEASIBLE not in ds or bool(int(ds[Synthesis.FEASIBLE]) == 1)
+def is_feasible(record: xr.Dataset | str | os.PathLike) -> bool:
+    """Whether a synthesis artifact holds a verified controller (see :func:`infeasible_record`).
+
+    Parameters
+    ----------
+    record : xarray.Dataset, str or path-like
+        The artifact, or the path of its NetCDF file (then only its
+        ``feasible`` variable is read, with netCDF4: the workflow asks this
+        of every record each time it plans a run).
+
+    Returns
+    -------
+    bool
+        True unless the artifact has ``feasible`` = 0.
+
+    Examples
+    --------
+    >>> is_feasible(infeasible_record("nominal", 2.0, "no controller")), is_feasible(xr.Dataset())
+    (False, True)
+    """
+    if isinstance(record, xr.Dataset):
+        if Synthesis.FEASIBLE not in record:
+            return True
+        value = record[Synthesis.FEASIBLE].values
+    else:
+        import netCDF4
+
+        with netCDF4.Dataset(os.fspath(record)) as nc:
+            if Synthesis.FEASIBLE not in nc.variables:
+                return True
+            value = nc.variables[Synthesis.FEASIBLE][...]
+    return bool(int(value) == 1)

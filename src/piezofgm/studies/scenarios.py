@@ -29,11 +29,12 @@ from __future__ import annotations
 
 import itertools
 import re
-from typing import Any, Mapping, Sequence
-
-import xarray as xr
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 from piezofgm.config import ConfigError, merge_config, raise_problems, validate_config
+
+if TYPE_CHECKING:  # the Snakefile imports this module: no xarray at planning time
+    import xarray as xr
 
 __all__ = ["PAPER", "SCENARIO_KEYS", "NAME_PATTERN", "expand_scenarios", "scenario_config",
            "scenario_configs", "flatten", "nest", "infeasible_tables"]

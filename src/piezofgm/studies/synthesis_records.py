@@ -3,18 +3,19 @@
 With ``control.on_infeasible: record`` a design that finds no verified
 controller writes a record (``feasible`` = 0 and the reason) instead of a
 controller. The workflow asks :func:`is_feasible` of every record while it
-plans the jobs downstream, so this module needs only xarray and numpy (no
-python-control).
+plans the jobs downstream, so this module loads neither python-control nor,
+for a record read from its file, xarray.
 """
 
 from __future__ import annotations
 
 import os
-
-import numpy as np
-import xarray as xr
+from typing import TYPE_CHECKING
 
 from piezofgm.io.names import Synthesis
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 __all__ = ["KINDS", "infeasible_record", "is_feasible"]
 
@@ -45,6 +46,9 @@ def infeasible_record(kind: str, n: float, reason: str) -> xr.Dataset:
     >>> int(ds["feasible"]), ds.attrs["outcome"], is_feasible(ds)
     (0, 'infeasible', False)
     """
+    import numpy as np
+    import xarray as xr
+
     if kind not in KINDS:
         raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
     ds = xr.Dataset({Synthesis.FEASIBLE: Synthesis.FEASIBLE.variable((), np.int8(0)),
@@ -71,18 +75,19 @@ def is_feasible(record: xr.Dataset | str | os.PathLike) -> bool:
 
     Examples
     --------
+    >>> import xarray as xr
     >>> is_feasible(infeasible_record("nominal", 2.0, "no controller")), is_feasible(xr.Dataset())
     (False, True)
     """
-    if isinstance(record, xr.Dataset):
-        if Synthesis.FEASIBLE not in record:
-            return True
-        value = record[Synthesis.FEASIBLE].values
-    else:
+    if isinstance(record, (str, os.PathLike)):
         import netCDF4
 
         with netCDF4.Dataset(os.fspath(record)) as nc:
             if Synthesis.FEASIBLE not in nc.variables:
                 return True
             value = nc.variables[Synthesis.FEASIBLE][...]
+    else:
+        if Synthesis.FEASIBLE not in record:
+            return True
+        value = record[Synthesis.FEASIBLE].values
     return bool(int(value) == 1)

@@ -109,7 +109,7 @@ def test_the_slurm_profile_groups_no_rule_of_a_scope():
     for f in (ROOT / "workflow" / "rules").glob("*.smk"):
         # one block per rule (or checkpoint): its header line up to the next top-level line
         for name, body in re.findall(r"^(?:rule|checkpoint) (\w+):\n((?:[ \t]+.*\n|\n)*)", f.read_text(), re.M):
-            output = re.search(r"^\s+output:\n((?:\s{8,}.*\n)+)", body, re.M)
+            output = re.search(r"^[ \t]+output:\n((?:[ \t]{8,}.*\n)+)", body, re.M)
             if output and "{scope}" in output[1]:
                 scoped.add(name)
     assert {"modal", "reduction", "synthesis", "montecarlo"} <= scoped

@@ -110,6 +110,30 @@ def test_envelope_of_one_mode_plants_is_their_closed_form_impulse_response():
     assert mc.evaluate_closed_loops(A, B, C[:, :1]).envelope is None  # stability only
 
 
+def test_envelope_of_multi_mode_plants_with_shared_modes_is_the_sum_of_closed_forms():
+    # three decoupled modes; the first varies between the samples, the other two are the same in
+    # each: the shared modes are simulated once, and the result must still be each sample's sum
+    w1, z1 = np.array([2.0, 2.2, 1.8, 2.1]), np.array([0.05, 0.03, 0.06, 0.04])
+    S = w1.size
+    w = np.column_stack([w1, np.full(S, 7.0), np.full(S, 11.0)])
+    z = np.column_stack([z1, np.full(S, 0.02), np.full(S, 0.01)])
+    b, c = np.array([0.5, -0.3, 0.2]), np.array([2.0, 1.5, -0.7])
+    modal = ModalData(w, z, np.zeros((S, 3)), np.tile(b, (S, 1)), np.tile(c, (S, 1)), np.zeros((S, 3)))
+    A, B, C = mc.state_feedback_closed_loop_batch(modal, np.zeros(2))
+    t = np.arange(3001) * 0.01
+    y = sum(one_mode_impulse(w[:, k], z[:, k], t, 2.0, b=b[k], c=c[k]) for k in range(3))
+    res = mc.evaluate_closed_loops(A, B, C[:, :1], t, impulse=2.0, chunk=3)
+    scale = np.abs(y).max()
+    np.testing.assert_allclose(res.envelope[0, 0], y.min(axis=0), rtol=0, atol=1e-10 * scale)
+    np.testing.assert_allclose(res.envelope[0, 1], y.max(axis=0), rtol=0, atol=1e-10 * scale)
+    # coupled blocks (an output feedback through the second mode) are simulated whole: the same
+    # samples with a tiny coupling give the same envelope to first order
+    A2 = A.copy()
+    A2[:, 1, 2] = 1e-9
+    res2 = mc.evaluate_closed_loops(A2, B, C[:, :1], t, impulse=2.0, chunk=3)
+    np.testing.assert_allclose(res2.envelope[0], res.envelope[0], rtol=0, atol=1e-6 * scale)
+
+
 def test_unstable_samples_are_flagged_and_excluded():
     w, z = np.array([2.0, 3.0, 2.5]), np.array([0.05, 0.02, 0.04])
     A, B, C = mc.state_feedback_closed_loop_batch(one_mode_batch(w, z), np.zeros(2))

@@ -204,3 +204,49 @@ def test_peak_bound_matches_the_per_frequency_lmi_bound():
     assert dense.max() * (1 - 1e-2) <= peak <= dense.max() * (1 + 1e-2)
     assert levels[int(np.argmax(dense))] >= dense.max() * (1 - 1e-2)
     assert res.mu_peak >= peak * (1 - 1e-2)   # the margin's grid holds these frequencies' peak
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_cone_program_has_the_optimum_of_the_hermitian_lmi_modelled_independently(seed):
+    """The D-G LMI as the cone program of :mod:`piezofgm.robustness.mu` (scalar block constraints as
+    inequalities, 2 x 2 ones as second-order cones, larger ones semidefinite) and as Hermitian
+    matrix inequalities modelled by cvxpy have the same optimum ``t``."""
+    import cvxpy as cp
+
+    from piezofgm.models.uncertainty import UncertaintyBlock, UncertaintyStructure
+
+    kinds = [("real", 2), ("real", 1), ("complex", 2), ("real", 3), ("complex", 1)]
+    st = UncertaintyStructure(tuple(UncertaintyBlock(k, r, repeated=True) for k, r in kinds))
+    n, bound = st.n_channels, 1e3
+    rng = np.random.default_rng(seed)
+    M = rng.standard_normal((n, n)) + 1j * rng.standard_normal((n, n))
+    M /= np.linalg.norm(M, 2)
+    beta = rng.uniform(0.3, 0.9)
+    x, t_cone = mu._MuLMI(st, bound)._solve(M, beta, tol=1e-9)
+    assert x is not None
+
+    t = cp.Variable()
+    Dk, Gk, cons = [], [], []
+    for kind, r in kinds:
+        if kind == "complex":
+            d = cp.Variable()
+            Dk.append(d * np.eye(r))
+            Gk.append(np.zeros((r, r)))
+            cons += [d >= 1, d <= bound]
+        else:
+            D, G = cp.Variable((r, r), hermitian=True), cp.Variable((r, r), hermitian=True)
+            Dk.append(D)
+            Gk.append(G)
+            cons += [D >> np.eye(r), D << bound * np.eye(r), G << bound * np.eye(r), G >> -bound * np.eye(r)]
+    def block_diag(parts):
+        return cp.bmat([[parts[i] if i == j else np.zeros((kinds[i][1], kinds[j][1])) for j in range(len(kinds))]
+                        for i in range(len(kinds))])
+
+    D, G = block_diag(Dk), block_diag(Gk)
+    Mh = M.conj().T
+    H = Mh @ D @ M + 1j * (G @ M - Mh @ G) - beta**2 * D
+    cons.append(0.5 * (H + H.H) << t * np.eye(n))
+    prob = cp.Problem(cp.Minimize(t), cons)
+    prob.solve(solver="CLARABEL")
+    assert prob.status in ("optimal", "optimal_inaccurate")  # the scalings sit on their bounds
+    assert t_cone == pytest.approx(float(t.value), rel=1e-5, abs=1e-7)

@@ -38,6 +38,7 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from piezofgm.models import simulation
 from piezofgm.models.interconnect import lower_lft_data, upper_lft_data
 from piezofgm.models.statespace import feedback_plant_data
 from piezofgm.models.uncertainty import UncertaintyStructure
@@ -223,8 +224,10 @@ def destabilizing_search(
     dirs = dirs[np.abs(dirs).max(axis=1) > 0]
 
     def unstable(scales: NDArray, dd: NDArray) -> NDArray:
+        # eigenvalues of the irreducible diagonal blocks: a state feedback on the reduced modes
+        # leaves the truncated modes in blocks of their own, and only the reduced block is solved
         Acl = _closed_state_matrices(A, B1, C1, D11, bl, dd * scales[:, None])
-        return np.linalg.eigvals(Acl).real.max(axis=1) >= 0
+        return simulation.spectral_abscissa_batch(Acl) >= 0
 
     k_lo = float(k_max) * 1e-3 if k_min is None else max(float(k_min), 1e-12)
     ks = np.geomspace(k_lo, float(k_max), int(scan_points))
@@ -315,8 +318,6 @@ def robust_stability_margin(
     -------
     MarginResult
     """
-    from piezofgm.models import simulation
-
     bl = structure_of(blocks)
     q = bl.n_channels
     A = np.asarray(sys.A, float)
@@ -348,14 +349,14 @@ def robust_stability_margin(
     peak, _, levels = bound_on(wg)
     scale, delta, w_cross = np.inf, None, np.nan
     if search_k_max is not None:
-        # the destabilising search starts at half the margin certified so far (no smaller
-        # perturbation destabilises, unless the crossing frequency below raises the peak;
-        # a direction unstable at the first scan point is bisected from 0). The frequency
-        # where its perturbation puts a pole on the imaginary axis is where real mu peaks
-        # (it is discontinuous there), so that frequency and a +-3 % band join the grid.
-        k_lo = 0.5 * min(1.0 / peak if peak > 0 else np.inf, float(search_k_max))
-        # 12 scan points over [k_lo, k_max] (24 over three decades before: a ray can be unstable
-        # on a short interval only, which a coarse scan steps over)
+        # the destabilising search starts at the margin certified so far: on the grid no smaller
+        # perturbation destabilises, and one that does all the same (the grid missed a peak; the
+        # crossing frequency below then raises it) is unstable at the first scan point and is
+        # bisected from 0. The frequency where its perturbation puts a pole on the imaginary
+        # axis is where real mu peaks (it is discontinuous there), so that frequency and a
+        # +-3 % band join the grid. 12 scan points over [k_lo, k_max] (a ray can be unstable
+        # on a short interval only, which a coarse scan steps over).
+        k_lo = min(1.0 / peak if peak > 0 else np.inf, float(search_k_max))
         scale, delta = destabilizing_search(sys, bl, k_max=search_k_max, samples=search_samples, rng=rng,
                                             k_min=k_lo, scan_points=12)
         if delta is not None:

@@ -136,6 +136,35 @@ def _svec_index(n: int) -> tuple[NDArray, NDArray, NDArray]:
     return ii, jj, np.where(ii == jj, 1.0, np.sqrt(2.0))
 
 
+def _block_cone(r: int):
+    """The cone of ``H >= 0`` for a Hermitian ``r x r`` matrix, and the map from ``H`` to its rows.
+
+    ``r = 1``: the real number ``H`` itself (nonnegative cone); ``r = 2``:
+    ``(H_00 + H_11, H_00 - H_11, 2 Re H_01, 2 Im H_01)`` in the second-order
+    cone (``H >= 0`` iff its trace bounds the norm of the rest, i.e. both
+    eigenvalues are >= 0); larger: the vectorised real embedding in the
+    semidefinite triangle cone.
+    """
+    if r == 1:
+        return "nonneg", lambda H: np.array([np.real(H[0, 0])])
+    if r == 2:
+        return "soc", lambda H: np.real(np.array([H[0, 0] + H[1, 1], H[0, 0] - H[1, 1],
+                                                  2.0 * H[0, 1].real, 2.0 * H[0, 1].imag]))
+    ii, jj, wt = _svec_index(2 * r)
+    return "psd", lambda H: _real_embed(np.asarray(H, dtype=complex))[ii, jj] * wt
+
+
+def _merged_cones(cones: list[tuple[str, int]]) -> list[tuple[str, int]]:
+    """Adjacent nonnegative cones joined into one (Clarabel's cones in order)."""
+    out: list[tuple[str, int]] = []
+    for kind, dim in cones:
+        if out and kind == "nonneg" and out[-1][0] == "nonneg":
+            out[-1] = ("nonneg", out[-1][1] + dim)
+        else:
+            out.append((kind, dim))
+    return out
+
+
 class _MuLMI:
     """The D-G bound's LMI as a Clarabel cone program (assembled once, solved many times).
 
@@ -143,7 +172,10 @@ class _MuLMI:
     in the bases of :func:`_hermitian_basis`); minimise ``t`` subject to
     ``sum_k x_k F_k(M, beta) <= t I`` (real embedding) and, per block,
     ``I <= D_k <= bound I``, ``-bound I <= G_k <= bound I``. Only the columns
-    of the first cone depend on ``(M, beta)``; the rest is built here.
+    of the first cone depend on ``(M, beta)``; the rest is built here. A
+    block constraint on a ``1 x 1`` scaling is a linear inequality and one on
+    a ``2 x 2`` Hermitian scaling a second-order cone (:func:`_block_cone`);
+    larger blocks keep a semidefinite cone.
     """
 
     def __init__(self, blocks: UncertaintyStructure, bound: float):
@@ -158,32 +190,32 @@ class _MuLMI:
         N = 2 * self.n
         self._sv = _svec_index(N)
         m0 = self._sv[0].size
-        rows, bs, cones = [], [], []  # constant cones: a block of A (rows x nz) and b each
+        rows, bs, cones = [], [], []  # constant cones: a block of A (rows x nz), b and (kind, dim) each
 
-        def cone(cols: dict, b: NDArray, size: int) -> None:
-            ii, jj, wt = _svec_index(size)
-            Ab = np.zeros((ii.size, nz))
+        def cone(cols: dict, H0: NDArray) -> None:
+            """The constraint ``H0 + sum_k z_k cols[k] >= 0`` on a block-sized Hermitian matrix."""
+            kind, rows_of = _block_cone(H0.shape[0])
+            Ab = np.zeros((rows_of(H0).size, nz))
             for k, E in cols.items():
-                Ab[:, k] = -E[ii, jj] * wt
+                Ab[:, k] = -rows_of(E)
             rows.append(Ab)
-            bs.append(b[ii, jj] * wt)
-            cones.append(size)
+            bs.append(rows_of(H0))
+            cones.append((kind, 2 * H0.shape[0] if kind == "psd" else Ab.shape[0]))  # psd: the matrix size
 
         for ib, b in enumerate(blocks):
-            r2 = 2 * b.size
-            I2 = np.eye(r2)
-            dk = {k: _real_embed(E) for k, (jb, E) in enumerate(Dloc) if jb == ib}
-            cone(dk, -I2, r2)                                        # D_k - I >= 0
-            cone({k: -E for k, E in dk.items()}, bound * I2, r2)     # bound I - D_k >= 0
-            gk = {nd + k: _real_embed(E) for k, (jb, E) in enumerate(Gloc) if jb == ib}
+            I = np.eye(b.size)
+            dk = {k: E for k, (jb, E) in enumerate(Dloc) if jb == ib}
+            cone(dk, -I)                                        # D_k - I >= 0
+            cone({k: -E for k, E in dk.items()}, bound * I)     # bound I - D_k >= 0
+            gk = {nd + k: E for k, (jb, E) in enumerate(Gloc) if jb == ib}
             if gk:
-                cone({k: -E for k, E in gk.items()}, bound * I2, r2)  # bound I - G_k >= 0
-                cone(gk, bound * I2, r2)                             # G_k + bound I >= 0
+                cone({k: -E for k, E in gk.items()}, bound * I)  # bound I - G_k >= 0
+                cone(gk, bound * I)                             # G_k + bound I >= 0
         ii, jj, wt = self._sv
         self._A_fixed = np.vstack(rows)
         self._t_col = (np.eye(N)[ii, jj] * wt)[:, None]  # column of t in the first cone: -(-I)
         self._b = np.concatenate([np.zeros(m0)] + bs)
-        self._cones = [N] + cones
+        self._cones = _merged_cones([("psd", N)] + cones)
         self._q = np.zeros(nz)
         self._q[-1] = 1.0
         self._P = sparse.csc_matrix((nz, nz))
@@ -207,7 +239,9 @@ class _MuLMI:
             opts.update(tol_gap_abs=tol, tol_gap_rel=tol, tol_feas=tol)
         for k, v in opts.items():
             setattr(settings, k, v)
-        cones = [clarabel.PSDTriangleConeT(c) for c in self._cones]
+        make = {"psd": clarabel.PSDTriangleConeT, "soc": clarabel.SecondOrderConeT,
+                "nonneg": clarabel.NonnegativeConeT}
+        cones = [make[kind](dim) for kind, dim in self._cones]
         sol = clarabel.DefaultSolver(self._P, self._q, A, self._b, cones, settings).solve()
         z = np.asarray(sol.x, dtype=float)
         if str(sol.status) not in ("Solved", "AlmostSolved") or not np.all(np.isfinite(z)):

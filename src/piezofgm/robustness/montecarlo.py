@@ -410,10 +410,8 @@ def impulse_envelope(
     code): on the paper case's closed loops it is five times cheaper than the
     eigendecomposition of :func:`piezofgm.models.simulation.propagator_batch`
     and does not depend on the eigenvector conditioning (up to 2e5 there).
-    If the stack is block diagonal in blocks it shares, the blocks that are
-    the same in every sample (the truncated modes of the open loop at the
-    modal level) are simulated once and their response is added to each
-    sample's.
+    Decoupled blocks that are the same in every sample (the open loop's
+    truncated modes at the modal level) are simulated once.
 
     Parameters
     ----------
@@ -451,52 +449,42 @@ def impulse_envelope(
     S = A.shape[0]
     env = np.full((C.shape[1], 2, t.size), np.nan)
     states, y_common = np.arange(A.shape[-1]), 0.0
-    if S > 1:
-        varying = _varying_states(A, B, C)
-        if varying is not None and varying.size < states.size:
-            # decoupled blocks the same in every sample (the truncated modes of the open loop) are
-            # simulated once; their response is added to that of the blocks that vary
-            common = np.setdiff1d(states, varying)
-            y_common = _impulse_chunk(A[:1][:, common[:, None], common], B[:1][:, common], C[:1][:, :, common],
-                                      t, dt, impulse)[0]
-            states = varying
+    common = _common_states(A, B, C) if S > 1 else states[:0]
+    if common.size:  # decoupled blocks the same in every sample (the open loop's truncated modes): once
+        y_common = _impulse_chunk(A[:1], B[:1], C[:1], common, t, dt, impulse)[0]
+        states = np.setdiff1d(states, common)
     for lo in range(0, S, max(1, int(chunk))):
         sl = slice(lo, min(S, lo + max(1, int(chunk))))
-        Y = _impulse_chunk(A[sl][:, states[:, None], states], B[sl][:, states], C[sl][:, :, states], t, dt,
-                           impulse) + y_common
+        Y = _impulse_chunk(A[sl], B[sl], C[sl], states, t, dt, impulse) + y_common
         lo_y, hi_y = Y.min(axis=0), Y.max(axis=0)
         env[:, 0] = lo_y if lo == 0 else np.minimum(env[:, 0], lo_y)
         env[:, 1] = hi_y if lo == 0 else np.maximum(env[:, 1], hi_y)
     return env
 
 
-def _impulse_chunk(A: NDArray, B: NDArray, C: NDArray, t: NDArray, dt: float, impulse: float) -> NDArray:
-    """Impulse responses ``(S, p, nt)`` of a stack, with :func:`scipy.linalg.expm` as the one-step propagator."""
-    if A.shape[-1] == 0:
+def _impulse_chunk(A: NDArray, B: NDArray, C: NDArray, states: NDArray[np.intp], t: NDArray, dt: float,
+                   impulse: float) -> NDArray:
+    """Impulse responses ``(S, p, nt)`` of a stack restricted to ``states`` (``expm`` as the propagator)."""
+    A, B, C = A[:, states[:, None], states], B[:, states], C[:, :, states]
+    if states.size == 0:
         return np.zeros((A.shape[0], C.shape[1], t.size))
-    Phi = scipy.linalg.expm(A * dt)
-    return simulation.impulse_samples_batch(A, B, C, t, magnitude=impulse, propagator=Phi)
+    return simulation.impulse_samples_batch(A, B, C, t, magnitude=impulse, propagator=scipy.linalg.expm(A * dt))
 
 
-def _varying_states(A: NDArray, B: NDArray, C: NDArray) -> NDArray[np.intp] | None:
-    """States of the decoupled blocks that differ between samples, if the stack is block diagonal.
+def _common_states(A: NDArray, B: NDArray, C: NDArray) -> NDArray[np.intp]:
+    """States of the decoupled blocks that are the same in every sample (none unless the stack is block diagonal).
 
-    The blocks are the irreducible diagonal blocks of
-    :func:`piezofgm.models.simulation.diagonal_blocks`; None if any entry
-    couples two of them (the stack is then block triangular at most, and the
-    response is not a sum over blocks).
+    Blocks of :func:`piezofgm.models.simulation.diagonal_blocks`; one entry coupling two of them voids all.
     """
     blocks = simulation.diagonal_blocks(A)
-    if len(blocks) < 2:
-        return None
-    owner = np.empty(A.shape[-1], dtype=np.intp)
+    owner = np.zeros(A.shape[-1], dtype=np.intp)
     for k, b in enumerate(blocks):
         owner[b] = k
     if np.any(np.any(A != 0.0, axis=0) & (owner[:, None] != owner[None, :])):
-        return None
-    same = [np.all(A[:, b[:, None], b] == A[:1, b[:, None], b]) and np.all(B[:, b] == B[:1, b])
-            and np.all(C[:, :, b] == C[:1, :, b]) for b in blocks]
-    return np.sort(np.concatenate([b for b, s in zip(blocks, same) if not s] or [np.zeros(0, dtype=np.intp)]))
+        return np.zeros(0, dtype=np.intp)
+    same = [b for b in blocks if np.all(A[:, b[:, None], b] == A[:1, b[:, None], b]) and np.all(B[:, b] == B[:1, b])
+            and np.all(C[:, :, b] == C[:1, :, b])]
+    return np.sort(np.concatenate(same)) if same else np.zeros(0, dtype=np.intp)
 
 
 def evaluate_closed_loops(

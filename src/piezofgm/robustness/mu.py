@@ -186,6 +186,8 @@ class _MuLMI:
         self.Db, self.Gb, Dloc, Gloc = _hermitian_basis(blocks)
         nd, ng = len(self.Db), len(self.Gb)
         self.nd, self.ng = nd, ng
+        self._Dst = np.stack(self.Db)  # the bases as stacks, (nd, n, n) and (ng, n, n)
+        self._Gst = np.stack(self.Gb) if ng else np.zeros((0, self.n, self.n), dtype=complex)
         nz = nd + ng + 1
         N = 2 * self.n
         self._sv = _svec_index(N)
@@ -230,8 +232,8 @@ class _MuLMI:
         import clarabel
 
         ii, jj, wt = self._sv
-        F = np.stack(self.coefficient_matrices(M, beta), axis=-1)  # (N, N, nd + ng)
-        top = np.hstack([F[ii, jj] * wt[:, None], -self._t_col])    # s = t svec(I) - sum_k x_k svec(F_k)
+        F = self.coefficient_matrices(M, beta)  # (nd + ng, N, N)
+        top = np.hstack([F[:, ii, jj].T * wt[:, None], -self._t_col])  # s = t svec(I) - sum_k x_k svec(F_k)
         A = self._sparse.csc_matrix(np.vstack([top, self._A_fixed]))
         settings = clarabel.DefaultSettings()
         opts = dict(_CLARABEL_OPTIONS)
@@ -248,16 +250,20 @@ class _MuLMI:
             return None, np.nan
         return z[:-1], float(z[-1])
 
-    def coefficient_matrices(self, M: NDArray, beta: float) -> list[NDArray]:
+    def coefficient_matrices(self, M: NDArray, beta: float) -> NDArray:
+        """Real embeddings ``F_k`` of the LMI's coefficients at ``(M, beta)``, shape ``(nd + ng, N, N)``.
+
+        ``M^H E_k M - beta^2 E_k`` for the D basis, ``j (E_k M - M^H E_k)`` for the G basis.
+        """
         Mh = M.conj().T
-        out = []
-        for E in self.Db:
-            H = Mh @ E @ M - beta**2 * E
-            out.append(_real_embed(0.5 * (H + H.conj().T)))
-        for E in self.Gb:
-            H = 1j * (E @ M - Mh @ E)
-            out.append(_real_embed(0.5 * (H + H.conj().T)))
-        return out
+        H = np.concatenate([Mh @ self._Dst @ M - beta**2 * self._Dst, 1j * (self._Gst @ M - Mh @ self._Gst)])
+        H = 0.5 * (H + np.conj(np.swapaxes(H, -1, -2)))
+        n = self.n
+        F = np.empty((H.shape[0], 2 * n, 2 * n))
+        F[:, :n, :n] = F[:, n:, n:] = H.real
+        F[:, :n, n:] = -H.imag
+        F[:, n:, :n] = H.imag
+        return F
 
     def _check(self, M: NDArray, beta: float, x: NDArray) -> bool:
         """Independent check: the Hermitian LMI with scalings ``x`` is negative definite."""

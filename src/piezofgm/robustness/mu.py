@@ -292,7 +292,6 @@ class _MuLMI:
             d = d * np.sqrt(r)
         dd = d**2  # D entries (D = diag(d^2) in M^H D M)
         x = np.zeros(self.nd + self.ng)
-        o = {ib: 0 for ib in range(len(self.blocks))}
         for k, Eb in enumerate(self.Db):
             diag = np.real(np.diag(Eb))
             nz = np.flatnonzero(diag)

@@ -41,6 +41,21 @@ def test_damping_uncertainty_margin():
     assert res.destabilizing_scale >= res.guaranteed_margin
 
 
+@pytest.mark.parametrize("k_min_factor", [0.5, 1.0, 1.7])
+def test_search_started_above_the_true_margin_bisects_down_to_it(k_min_factor):
+    """The search starts at the margin certified on the grid; if the grid missed the peak (the
+    certified value is too high), the directions unstable at the first scan point are bisected
+    from 0 and the search still returns the true k_m = 1 / r of the damping-uncertain mode."""
+    w0, z0, r = 3.0, 0.05, 0.5
+    unc = lft.modal_lft([w0], [z0], [0.0], [1.0], [1.0], [0.0], 0.0, r)
+    cl = margins.uncertain_closed_loop(unc.M, unc.n_delta, state_feedback=np.zeros(2))
+    exact = 1.0 / r
+    scale, delta = margins.destabilizing_search(cl, blocks_of(unc), k_max=3.0 * exact, samples=20,
+                                                k_min=k_min_factor * exact)
+    assert scale == pytest.approx(exact, rel=1e-6)
+    assert abs(delta[0]) == pytest.approx(exact, rel=1e-6)
+
+
 def test_frequency_uncertainty_margin_with_feedback():
     """Positive displacement feedback V = k eta: stable iff (w0 (1 + r d))^2 > k.
 

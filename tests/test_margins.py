@@ -253,6 +253,7 @@ def test_the_cone_program_has_the_optimum_of_the_hermitian_lmi_modelled_independ
             Dk.append(D)
             Gk.append(G)
             cons += [D >> np.eye(r), D << bound * np.eye(r), G << bound * np.eye(r), G >> -bound * np.eye(r)]
+
     def block_diag(parts):
         return cp.bmat([[parts[i] if i == j else np.zeros((kinds[i][1], kinds[j][1])) for j in range(len(kinds))]
                         for i in range(len(kinds))])

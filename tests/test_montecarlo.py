@@ -126,10 +126,14 @@ def test_envelope_of_multi_mode_plants_with_shared_modes_is_the_sum_of_closed_fo
     scale = np.abs(y).max()
     np.testing.assert_allclose(res.envelope[0, 0], y.min(axis=0), rtol=0, atol=1e-10 * scale)
     np.testing.assert_allclose(res.envelope[0, 1], y.max(axis=0), rtol=0, atol=1e-10 * scale)
-    # coupled blocks (an output feedback through the second mode) are simulated whole: the same
-    # samples with a tiny coupling give the same envelope to first order
+    # the shared modes are the second and third (states 2-5); the first, which varies, is simulated
+    # per sample
+    np.testing.assert_array_equal(mc._common_states(A, B, C[:, :1]), [2, 3, 4, 5])
+    # coupled blocks (an output feedback through the second mode) are simulated whole: nothing is
+    # shared, and the same samples with a tiny coupling give the same envelope to first order
     A2 = A.copy()
     A2[:, 1, 2] = 1e-9
+    assert mc._common_states(A2, B, C[:, :1]).size == 0
     res2 = mc.evaluate_closed_loops(A2, B, C[:, :1], t, impulse=2.0, chunk=3)
     np.testing.assert_allclose(res2.envelope[0], res.envelope[0], rtol=0, atol=1e-6 * scale)
 

@@ -90,3 +90,69 @@ def test_bad_roots_are_named():
         import_closure(["piezofgm.nonexistent"])
     with pytest.raises(ValueError, match="no_such_script.py"):
         import_closure(["no_such_script.py"])
+
+
+def test_import_statements_match_a_full_walk_of_the_tree():
+    """The statement-only walk finds exactly the imports a walk of every node finds.
+
+    Second method: :func:`ast.walk` over the whole tree. Cases: imports in
+    functions, classes, loops, ``with``, ``try``/``except``/``else``/``finally``,
+    ``match`` cases and ``if``/``else``, next to expressions that only look like
+    imports; then every source file of the package, the scripts and the tests.
+    """
+    import ast
+    from pathlib import Path
+
+    from piezofgm.io.closure import _import_statements
+
+    src = textwrap.dedent('''
+        import a
+        def f():
+            import b
+            class C:
+                from c import d
+            return lambda: __import__("not_a_statement")
+        for i in range(2):
+            while True:
+                with open("x") as h:
+                    import e
+                break
+            else:
+                import f2
+        try:
+            import g
+        except ImportError:
+            from h import i as j
+        else:
+            import k
+        finally:
+            from . import m
+        match 1:
+            case 1:
+                import n
+            case _:
+                if True:
+                    import o
+                else:
+                    import p
+        async def q():
+            async with x:
+                import r
+            async for y in z:
+                import s
+        s = "import t"
+    ''')
+
+    def both(tree):
+        walked = sorted(ast.dump(n) for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom)))
+        return walked, sorted(ast.dump(n) for n in _import_statements(tree))
+
+    walked, found = both(ast.parse(src))
+    assert len(walked) == 14 and found == walked
+    root = Path(__file__).resolve().parents[1]
+    files = [*(root / "src" / "piezofgm").rglob("*.py"), *(root / "workflow" / "scripts").glob("*.py"),
+             *(root / "tests").glob("*.py")]
+    assert len(files) > 100
+    for f in files:
+        walked, found = both(ast.parse(f.read_text(), filename=str(f)))
+        assert found == walked, f.name

@@ -39,8 +39,14 @@ class _Resolver:
         self.package = package
         self.root = _package_dir(package)
         self.search_path = [Path(p) for p in search_path]
+        self._files: dict[str, Path | None] = {}  # one closure looks a module up many times
 
     def file(self, name: str) -> Path | None:
+        if name not in self._files:
+            self._files[name] = self._find(name)
+        return self._files[name]
+
+    def _find(self, name: str) -> Path | None:
         parts = name.split(".")
         if parts[0] == self.package:
             base = self.root.joinpath(*parts[1:])
@@ -53,6 +59,29 @@ class _Resolver:
         return next((c for c in candidates if c.is_file()), None)
 
 
+#: Fields of a statement that hold statements (``handlers``: except clauses, ``cases``: match cases).
+_BODIES = ("body", "orelse", "finalbody", "handlers", "cases")
+
+
+def _import_statements(tree: ast.Module):
+    """The ``import`` and ``from ... import`` statements of a module, at any depth.
+
+    Only statement lists are walked (module, function, class and compound
+    statement bodies, except clauses, match cases): an import is a statement,
+    so no expression can hold one, and the expressions (most of the tree)
+    are skipped.
+    """
+    todo = [tree]
+    while todo:
+        node = todo.pop()
+        for field in _BODIES:
+            for child in getattr(node, field, None) or ():
+                if isinstance(child, (ast.Import, ast.ImportFrom)):
+                    yield child
+                elif isinstance(child, (ast.stmt, ast.excepthandler, ast.match_case)):
+                    todo.append(child)
+
+
 def _imports(tree: ast.AST, module: str, is_package: bool, resolver: _Resolver):
     """(explicit, parents) module names imported by a parsed module."""
     explicit, parents = set(), set()
@@ -62,7 +91,7 @@ def _imports(tree: ast.AST, module: str, is_package: bool, resolver: _Resolver):
         explicit.add(name)
         parents.update(".".join(parts[:i]) for i in range(1, len(parts)))
 
-    for node in ast.walk(tree):
+    for node in _import_statements(tree):
         if isinstance(node, ast.Import):
             for alias in node.names:
                 add(alias.name)

@@ -494,3 +494,40 @@ def test_synthesis_modules_import_in_order():
                 imported.update(mod[:1] if node.module != "piezofgm.synthesis" else mod)
         later = imported & set(order[k:])
         assert not later, f"synthesis.{name} imports {sorted(later)} (at or after it in {order})"
+
+
+class _FlakyProblem:
+    """Stands in for a cvxpy problem: the first ``fail`` solves raise the solver's error."""
+
+    def __init__(self, fail):
+        self.fail, self.calls, self.status = fail, [], None
+
+    def solve(self, solver=None, **options):
+        import cvxpy as cp
+
+        self.calls.append((solver, options))
+        if len(self.calls) <= self.fail:
+            raise cp.error.SolverError("Solver 'CLARABEL' failed.")
+        self.status = "optimal"
+
+
+@pytest.mark.parametrize(
+    "solver, options, fail, status, calls",
+    [
+        ("CLARABEL", {}, 0, "optimal", 1),  # a solve that succeeds is not repeated
+        ("CLARABEL", {"verbose": False}, 1, "optimal", 2),  # one failure: the retry's status
+        ("CLARABEL", {}, 2, "solver_error", 2),  # two failures: reported, never raised
+        ("SCS", {}, 1, "solver_error", 1),  # only Clarabel is retried
+        ("CLARABEL", {"static_regularization_constant": 1e-9}, 1, "solver_error", 1),  # the caller's setting stands
+    ],
+)
+def test_solve_problem_retries_a_clarabel_failure_once(solver, options, fail, status, calls):
+    from piezofgm.synthesis.lmis import solve_problem
+
+    prob = _FlakyProblem(fail)
+    stats = {"retries": 0}
+    assert solve_problem(prob, solver, options, stats).startswith(status)
+    assert len(prob.calls) == calls and stats["retries"] == calls - 1
+    assert prob.calls[0] == (solver, options)
+    if calls == 2:
+        assert prob.calls[1] == (solver, {**options, "static_regularization_constant": 1e-7})

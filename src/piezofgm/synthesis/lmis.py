@@ -24,7 +24,57 @@ from piezofgm.synthesis.checks import SOLVED, SynthesisError, plant_data
 from piezofgm.synthesis.scaling import balance_controller, compute_scaling, pow2
 from piezofgm.synthesis.verification import verify_controller
 
-__all__ = ["Core", "LMIProblem", "backoff_and_verify", "backoff_candidates", "reconstruct", "record_backoff"]
+__all__ = ["Core", "LMIProblem", "backoff_and_verify", "backoff_candidates", "reconstruct", "record_backoff",
+           "solve_problem"]
+
+#: Clarabel settings of the one retry after a solver failure (``NumericalError``,
+#: ``InsufficientProgress``): ten times the default static regularisation of the
+#: KKT system (1e-8). Badly scaled LMIs (a truncation weight of 1e-8 beside modal
+#: terms of order 1) can stall the factorisation at the default, depending on the
+#: solver release and the floating-point kernels of the machine; a solve that
+#: succeeds at the default is never repeated, so its result is unchanged.
+CLARABEL_RETRY = {"static_regularization_constant": 1e-7}
+
+
+def solve_problem(prob, solver: str, solver_options: dict[str, Any], stats: dict[str, int] | None = None) -> str:
+    """Solve a cvxpy problem and return its status, ``'solver_error: ...'`` if the solver failed.
+
+    Never raises. A Clarabel failure is retried once with :data:`CLARABEL_RETRY`
+    (unless the caller set those options); the status is the retry's.
+
+    Parameters
+    ----------
+    prob : cvxpy.Problem
+    solver : str
+        cvxpy solver name.
+    solver_options : dict
+        Keyword arguments of :meth:`cvxpy.Problem.solve`.
+    stats : dict, optional
+        Counts the retries in ``stats["retries"]``.
+
+    Returns
+    -------
+    str
+        ``prob.status`` (e.g. ``'optimal'``, ``'infeasible'``), or ``'solver_error: <message>'``.
+    """
+    import cvxpy as cp
+
+    def attempt(options):
+        try:
+            prob.solve(solver=solver, **options)
+            return prob.status
+        except cp.error.SolverError as exc:
+            return f"solver_error: {exc}"
+        except Exception as exc:  # pragma: no cover - unexpected failure inside the solver
+            return f"solver_error: {type(exc).__name__}: {exc}"
+
+    status = attempt(solver_options)
+    retry = {k: v for k, v in CLARABEL_RETRY.items() if k not in solver_options}
+    if status.startswith("solver_error") and str(solver).upper() == "CLARABEL" and retry:
+        status = attempt({**solver_options, **retry})
+        if stats is not None:
+            stats["retries"] = stats.get("retries", 0) + 1
+    return status
 
 
 class LMIProblem:
@@ -52,6 +102,7 @@ class LMIProblem:
         import cvxpy as cp
 
         self.cp = cp
+        self.stats = {"retries": 0}  # solver failures retried (solve_problem)
         n = A.shape[0]
         nw, nz = B1.shape[1], C1.shape[0]
         nu, ny = B2.shape[1], C2.shape[0]
@@ -131,15 +182,9 @@ class LMIProblem:
             self.p_ibeta.value = 1.0 / np.asarray(beta_per_channel, float)
 
     def solve(self, prob, solver: str, solver_options: dict[str, Any]) -> tuple[str, float]:
-        """Solve one of the problems; returns ``(status, seconds)`` (never raises)."""
+        """Solve one of the problems (:func:`solve_problem`); returns ``(status, seconds)`` (never raises)."""
         t0 = time.perf_counter()
-        try:
-            prob.solve(solver=solver, **solver_options)
-            status = prob.status
-        except self.cp.error.SolverError as exc:  # pragma: no cover - solver crash
-            status = f"solver_error: {exc}"
-        except Exception as exc:  # pragma: no cover - unexpected failure inside the solver
-            status = f"solver_error: {type(exc).__name__}: {exc}"
+        status = solve_problem(prob, solver, solver_options, self.stats)
         return status, time.perf_counter() - t0
 
     def solved(self, status: str, var: str = "X") -> bool:

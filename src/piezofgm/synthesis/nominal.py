@@ -137,7 +137,8 @@ def hinfsyn_lmi(
     info : dict
         ``lmi_optimum`` (LMI optimum in the units of ``P``), ``level`` (level
         synthesised), ``backoff`` (factor used), ``solver_status`` and
-        ``backoff_status``, ``conditioning`` (scaling, ``I - X Y``, ``N``, ``M``,
+        ``backoff_status``, ``solver_retries`` (solver failures retried with
+        :data:`piezofgm.synthesis.lmis.CLARABEL_RETRY`), ``conditioning`` (scaling, ``I - X Y``, ``N``, ``M``,
         ``X``, ``Y``, ``I + Dk D22``), ``times`` (seconds per step),
         ``verification`` (``stable``, ``spectral_abscissa``,
         ``stability_margin``, ``achieved_norm``, ``omega_peak``, ``ratio``,
@@ -211,6 +212,7 @@ def hinfsyn_lmi(
         raise SynthesisError(lmi_failure or "hinfsyn_lmi: no verified controller")
     if lmi_failure is not None:
         info["lmi_failure"] = lmi_failure
+    info["solver_retries"] = core.lmi.stats["retries"]
     info["times"]["total"] = time.perf_counter() - t_start
     return best.result(info)
 

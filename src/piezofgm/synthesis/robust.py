@@ -32,7 +32,7 @@ from piezofgm.synthesis.checks import (
     check_int,
     solver_options as _solver_options,
 )
-from piezofgm.synthesis.lmis import Core, backoff_and_verify, reconstruct, record_backoff
+from piezofgm.synthesis.lmis import Core, backoff_and_verify, reconstruct, record_backoff, solve_problem
 from piezofgm.synthesis.verification import RobustMeasure, uncertainty_samples
 
 __all__ = ["MultiplierSearch", "robust_hinfsyn_lmi", "search_plan"]
@@ -150,8 +150,8 @@ def robust_hinfsyn_lmi(
         ``verified`` is the returned controller as a
         :class:`~piezofgm.synthesis.VerifiedController` (``achieved`` = ``alpha``);
         ``search_attempt`` (0-based index in :func:`search_plan` of the search
-        that gave the controller; ``multiplier`` is that search's) and
-        ``search_attempts`` (each search tried, with its error).
+        that gave the controller; ``multiplier`` and ``solver_retries`` are that
+        search's) and ``search_attempts`` (each search tried, with its error).
 
     Raises
     ------
@@ -319,7 +319,8 @@ def _solve_once(P, nmeas, ncon, structure: UncertaintyStructure, *, multiplier: 
             f"last failure: {failure} (LMI optimum {info['lmi_optimum']:.6g}, beta {info['beta']})"
         )
     record_backoff(info, rec)
-    info.update(attempts=attempts, nominal_performance=rec["verification"]["nominal_performance"])
+    info.update(attempts=attempts, nominal_performance=rec["verification"]["nominal_performance"],
+                solver_retries=core.lmi.stats["retries"])
     info["times"]["total"] = time.perf_counter() - t_start
     return verified.result(info)
 
@@ -506,12 +507,15 @@ class MultiplierSearch:
         for it in range(max_iter):
             rec: dict[str, Any] = {"iteration": it + 1}
             self.dk_records.append(rec)
+            if v is None:  # a level shared from another search, whose LMI does not solve again here
+                rec["stop"] = "LMI solution at the start not available"
+                break
             try:
                 cl = _scaled_closed_loop(core.lmi.data, v)
             except (SynthesisError, np.linalg.LinAlgError) as exc:
                 rec["stop"] = f"controller reconstruction failed: {exc}"
                 break
-            res = _best_multipliers(cl, self.sizes, core.eps, self.solver, self.solver_options)
+            res = _best_multipliers(cl, self.sizes, core.eps, self.solver, self.solver_options, core.lmi.stats)
             if res is None:
                 rec["stop"] = "multiplier LMI not solved"
                 break
@@ -564,7 +568,7 @@ def _golden(f, a, b, tol, max_iter=40):
     return (c, fc) if fc <= fd else (d, fd)
 
 
-def _best_multipliers(cl, sizes, eps, solver, solver_options):
+def _best_multipliers(cl, sizes, eps, solver, solver_options, stats=None):
     """Multiplier step of a D-K iteration: for a fixed closed loop, the per-block
     multipliers that minimise the certified level (an LMI in ``(P, beta, alpha)``).
 
@@ -599,10 +603,6 @@ def _best_multipliers(cl, sizes, eps, solver, solver_options):
     M = 0.5 * (M + M.T)
     prob = cp.Problem(cp.Minimize(a), [M << -eps * np.eye(n + nw + nz - nu_), Pm >> eps * np.eye(n),
                                        bvar >= eps])
-    try:
-        prob.solve(solver=solver, **solver_options)
-    except Exception:  # pragma: no cover - solver crash: the D-K iteration stops
-        return None
-    if prob.status not in SOLVED or bvar.value is None:
+    if solve_problem(prob, solver, solver_options, stats) not in SOLVED or bvar.value is None:
         return None
     return np.asarray(bvar.value, float), float(a.value)

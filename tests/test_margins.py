@@ -266,3 +266,43 @@ def test_the_cone_program_has_the_optimum_of_the_hermitian_lmi_modelled_independ
     prob.solve(solver="CLARABEL")
     assert prob.status in ("optimal", "optimal_inaccurate")  # the scalings sit on their bounds
     assert t_cone == pytest.approx(float(t.value), rel=1e-5, abs=1e-7)
+
+
+@pytest.mark.parametrize("failures, solved", [(0, True), (1, True), (2, False)])
+def test_a_failed_scaling_lmi_is_solved_again_once_with_more_regularisation(monkeypatch, failures, solved):
+    """A Clarabel failure of the D-G LMI is retried once with the synthesis' retry settings: after one
+    failure the optimum is that of an undisturbed solve, after two there is no certificate."""
+    import clarabel
+
+    from piezofgm.models.uncertainty import UncertaintyBlock, UncertaintyStructure
+    from piezofgm.synthesis.checks import CLARABEL_RETRY
+
+    st = UncertaintyStructure(tuple(UncertaintyBlock(k, r, repeated=True) for k, r in [("real", 2), ("complex", 1)]))
+    rng = np.random.default_rng(7)
+    M = rng.standard_normal((3, 3)) + 1j * rng.standard_normal((3, 3))
+    M /= np.linalg.norm(M, 2)
+    x_ref, t_ref = mu._MuLMI(st, 1e3)._solve(M, 0.6)
+    assert x_ref is not None
+
+    real_solver, seen = clarabel.DefaultSolver, []
+
+    class Failed:
+        status, x = "NumericalError", [np.nan] * (len(x_ref) + 1)
+
+    class Flaky:
+        def __init__(self, P, q, A, b, cones, settings):
+            seen.append(settings.static_regularization_constant)
+            self.inner = None if len(seen) <= failures else real_solver(P, q, A, b, cones, settings)
+
+        def solve(self):
+            return Failed() if self.inner is None else self.inner.solve()
+
+    monkeypatch.setattr(clarabel, "DefaultSolver", Flaky)
+    x, t = mu._MuLMI(st, 1e3)._solve(M, 0.6)
+    assert len(seen) == min(failures + 1, 2)
+    if failures:
+        assert seen[1] == CLARABEL_RETRY["static_regularization_constant"] != seen[0]
+    if solved:
+        assert x is not None and t == pytest.approx(t_ref, rel=1e-6, abs=1e-9)
+    else:
+        assert x is None and np.isnan(t)

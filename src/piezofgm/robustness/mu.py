@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from piezofgm.models.uncertainty import UncertaintyBlock, UncertaintyStructure
+from piezofgm.synthesis.checks import CLARABEL_RETRY
 
 __all__ = ["mu_upper_bound", "mu_peak_bound", "certifies", "regularize", "structure_of"]
 
@@ -227,7 +228,9 @@ class _MuLMI:
     def _solve(self, M: NDArray, beta: float, tol: float | None = None) -> tuple[NDArray | None, float]:
         """Coefficients ``x`` minimising the largest eigenvalue ``t`` of the LMI at ``(M, beta)``, and ``t``.
 
-        ``(None, nan)`` on a solver failure; ``tol`` overrides the tolerances.
+        ``(None, nan)`` on a solver failure, after one retry with
+        :data:`~piezofgm.synthesis.checks.CLARABEL_RETRY` (the problem is always
+        feasible: ``t`` is free); ``tol`` overrides the tolerances.
         """
         import clarabel
 
@@ -235,20 +238,21 @@ class _MuLMI:
         F = self.coefficient_matrices(M, beta)  # (nd + ng, N, N)
         top = np.hstack([F[:, ii, jj].T * wt[:, None], -self._t_col])  # s = t svec(I) - sum_k x_k svec(F_k)
         A = self._sparse.csc_matrix(np.vstack([top, self._A_fixed]))
-        settings = clarabel.DefaultSettings()
         opts = dict(_CLARABEL_OPTIONS)
         if tol is not None:
             opts.update(tol_gap_abs=tol, tol_gap_rel=tol, tol_feas=tol)
-        for k, v in opts.items():
-            setattr(settings, k, v)
         make = {"psd": clarabel.PSDTriangleConeT, "soc": clarabel.SecondOrderConeT,
                 "nonneg": clarabel.NonnegativeConeT}
         cones = [make[kind](dim) for kind, dim in self._cones]
-        sol = clarabel.DefaultSolver(self._P, self._q, A, self._b, cones, settings).solve()
-        z = np.asarray(sol.x, dtype=float)
-        if str(sol.status) not in ("Solved", "AlmostSolved") or not np.all(np.isfinite(z)):
-            return None, np.nan
-        return z[:-1], float(z[-1])
+        for attempt in (opts, {**opts, **CLARABEL_RETRY}):
+            settings = clarabel.DefaultSettings()
+            for k, v in attempt.items():
+                setattr(settings, k, v)
+            sol = clarabel.DefaultSolver(self._P, self._q, A, self._b, cones, settings).solve()
+            z = np.asarray(sol.x, dtype=float)
+            if str(sol.status) in ("Solved", "AlmostSolved") and np.all(np.isfinite(z)):
+                return z[:-1], float(z[-1])
+        return None, np.nan
 
     def coefficient_matrices(self, M: NDArray, beta: float) -> NDArray:
         """Real embeddings ``F_k`` of the LMI's coefficients at ``(M, beta)``, shape ``(nd + ng, N, N)``.

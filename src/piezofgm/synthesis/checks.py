@@ -16,6 +16,7 @@ import numpy as np
 from piezofgm.models.hinfnorm import state_space_data
 
 __all__ = [
+    "CLARABEL_RETRY",
     "SOLVED",
     "SynthesisError",
     "check_bool",
@@ -73,6 +74,15 @@ def check_bool(value: Any, name: str) -> bool:
     if not isinstance(value, (bool, np.bool_)):
         raise TypeError(f"{name} must be a bool, got {type(value).__name__}")
     return bool(value)
+
+
+#: Clarabel settings of the one retry after a solver failure (``NumericalError``,
+#: ``InsufficientProgress``): ten times the default static regularisation of the
+#: KKT system (1e-8). Badly scaled LMIs (a truncation weight of 1e-8 beside modal
+#: terms of order 1) can stall the factorisation at the default, depending on the
+#: solver release and the floating-point kernels of the machine; a solve that
+#: succeeds at the default is never repeated, so its result is unchanged.
+CLARABEL_RETRY = {"static_regularization_constant": 1e-7}
 
 
 def solver_options(solver: str, options: dict[str, Any] | None) -> dict[str, Any]:

@@ -20,20 +20,12 @@ from typing import Any, Iterator, Sequence
 import numpy as np
 
 from piezofgm.synthesis import dgkf
-from piezofgm.synthesis.checks import SOLVED, SynthesisError, plant_data
+from piezofgm.synthesis.checks import CLARABEL_RETRY, SOLVED, SynthesisError, plant_data
 from piezofgm.synthesis.scaling import balance_controller, compute_scaling, pow2
 from piezofgm.synthesis.verification import verify_controller
 
-__all__ = ["Core", "LMIProblem", "backoff_and_verify", "backoff_candidates", "reconstruct", "record_backoff",
-           "solve_problem"]
-
-#: Clarabel settings of the one retry after a solver failure (``NumericalError``,
-#: ``InsufficientProgress``): ten times the default static regularisation of the
-#: KKT system (1e-8). Badly scaled LMIs (a truncation weight of 1e-8 beside modal
-#: terms of order 1) can stall the factorisation at the default, depending on the
-#: solver release and the floating-point kernels of the machine; a solve that
-#: succeeds at the default is never repeated, so its result is unchanged.
-CLARABEL_RETRY = {"static_regularization_constant": 1e-7}
+__all__ = ["CLARABEL_RETRY", "Core", "LMIProblem", "backoff_and_verify", "backoff_candidates", "reconstruct",
+           "record_backoff", "solve_problem"]
 
 
 def solve_problem(prob, solver: str, solver_options: dict[str, Any], stats: dict[str, int] | None = None) -> str:

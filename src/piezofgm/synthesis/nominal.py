@@ -138,7 +138,7 @@ def hinfsyn_lmi(
         ``lmi_optimum`` (LMI optimum in the units of ``P``), ``level`` (level
         synthesised), ``backoff`` (factor used), ``solver_status`` and
         ``backoff_status``, ``solver_retries`` (solver failures retried with
-        :data:`piezofgm.synthesis.lmis.CLARABEL_RETRY`), ``conditioning`` (scaling, ``I - X Y``, ``N``, ``M``,
+        :data:`piezofgm.synthesis.checks.CLARABEL_RETRY`), ``conditioning`` (scaling, ``I - X Y``, ``N``, ``M``,
         ``X``, ``Y``, ``I + Dk D22``), ``times`` (seconds per step),
         ``verification`` (``stable``, ``spectral_abscissa``,
         ``stability_margin``, ``achieved_norm``, ``omega_peak``, ``ratio``,

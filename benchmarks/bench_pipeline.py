@@ -3,10 +3,11 @@
     python benchmarks/bench_pipeline.py [--cores 2] [--configfile extra.yaml] [--keep]
 
 Copies the workflow (Snakefile, workflow/, config/, profiles/) into a
-temporary directory, runs ``snakemake --cores N`` from scratch, then again
-(nothing to do) and a dry run, and prints
+temporary directory, runs ``snakemake --cores N`` from scratch, then three
+times again (nothing to do: the first rerun after a run can be slower than
+the next ones) and a dry run, and prints
 
-* the wall-clock times of the three runs;
+* the wall-clock times of these runs;
 * the job time per rule, from the ``benchmark:`` files
   (results/benchmarks/<rule>/... for the paper case, "<rule> (scenarios)"
   for the jobs of every scenario, results/scenarios/<name>/benchmarks/...),
@@ -196,9 +197,12 @@ def main() -> None:
 
     load = os.getloadavg()
     full, _ = timed(smk, work)
-    noop, proc = timed(smk, work)
+    noops = []
+    for _ in range(3):
+        noop, proc = timed(smk, work)
+        assert "Nothing to be done" in proc.stdout + proc.stderr, "the rerun was not a no-op"
+        noops.append(noop)
     dry, _ = timed(smk + ["-n"], work)
-    assert "Nothing to be done" in proc.stdout + proc.stderr, "the rerun was not a no-op"
     _, listing = timed(smk + ["-n", "--forceall"], work)
     jobs = dry_run_jobs(listing.stdout + listing.stderr)
     seconds = {str(t.relative_to(work)): bench_seconds(t)
@@ -212,7 +216,7 @@ def main() -> None:
     print(f"load average (1 min) before / after: {load[0]:.2f} / {load_after[0]:.2f} "
           f"on {os.cpu_count()} CPUs")
     print(f"full run ({args.cores} cores): {full:6.1f} s   (target <= 60 s)")
-    print(f"no-op rerun:          {noop:6.2f} s   (target <= 2 s)")
+    print(f"no-op rerun:          {noops[0]:6.2f} s   (target <= 2 s; then {noops[1]:.2f} s, {noops[2]:.2f} s)")
     print(f"dry run:              {dry:6.2f} s")
     print()
     print(f"{'rule':<24}{'jobs':>5}{'total s':>10}{'max s':>9}{'start-up s':>12}{'max RSS MB':>12}")
@@ -240,7 +244,8 @@ def main() -> None:
                 "cores": args.cores,
                 "load_average_before_after": [load[0], load_after[0]],
                 "full_s": full,
-                "noop_s": noop,
+                "noop_s": noops[0],
+                "noop_runs_s": noops,
                 "dry_run_s": dry,
                 "rules": rules,
                 "critical_path_s": path_s,

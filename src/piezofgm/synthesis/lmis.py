@@ -24,14 +24,15 @@ from piezofgm.synthesis.checks import CLARABEL_RETRY, SOLVED, SynthesisError, pl
 from piezofgm.synthesis.scaling import balance_controller, compute_scaling, pow2
 from piezofgm.synthesis.verification import verify_controller
 
-__all__ = ["CLARABEL_RETRY", "Core", "LMIProblem", "backoff_and_verify", "backoff_candidates", "reconstruct",
-           "record_backoff", "solve_problem"]
+__all__ = ["Core", "LMIProblem", "backoff_and_verify", "backoff_candidates", "reconstruct", "record_backoff",
+           "solve_problem"]
 
 
 def solve_problem(prob, solver: str, solver_options: dict[str, Any], stats: dict[str, int] | None = None) -> str:
     """Solve a cvxpy problem and return its status, ``'solver_error: ...'`` if the solver failed.
 
-    Never raises. A Clarabel failure is retried once with :data:`CLARABEL_RETRY`
+    Never raises. A Clarabel failure is retried once with
+    :data:`~piezofgm.synthesis.checks.CLARABEL_RETRY`
     (unless the caller set those options); the status is the retry's.
 
     Parameters

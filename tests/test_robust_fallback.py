@@ -35,14 +35,18 @@ def test_first_search_that_succeeds_is_the_result_unchanged():
 
 
 def test_the_error_lists_every_search_tried():
+    # c = 1.5 is proven infeasible before any search (tests/test_obstruction.py); without
+    # the proof the plan is searched in full
     with pytest.raises(SynthesisError) as exc:
-        robust_hinfsyn_lmi(hand_plant(1.5), 1, 1, [UncertaintyBlock("real", 1)], multiplier="per_block")
+        robust_hinfsyn_lmi(hand_plant(1.5), 1, 1, [UncertaintyBlock("real", 1)], multiplier="per_block",
+                           certify_infeasibility=False)
     msg = str(exc.value)
     assert "after 4 multiplier searches" in msg
     for i, step in enumerate(search_plan("per_block", 1e3, 7)):
         assert f"[{i + 1}] {step['multiplier']} multiplier, beta in [1/{step['beta_range']:.3g}" in msg
     with pytest.raises(SynthesisError, match="after 1 multiplier searches"):
-        robust_hinfsyn_lmi(hand_plant(1.5), 1, 1, [UncertaintyBlock("real", 1)], fallback=False)
+        robust_hinfsyn_lmi(hand_plant(1.5), 1, 1, [UncertaintyBlock("real", 1)], fallback=False,
+                           certify_infeasibility=False)
 
 
 def test_searches_of_one_prescaling_share_their_levels(monkeypatch):
@@ -51,10 +55,11 @@ def test_searches_of_one_prescaling_share_their_levels(monkeypatch):
     # c = 1.5 has no certified controller. Searches 1 and 3 solve the grid
     # [-3, 3] in steps of 1 (log10 of the internal scale, 7 points, all
     # infeasible), searches 2 and 4 the grid [-6, 6] in steps of 0.5 (25 points,
-    # the 7 among them), whose best level lies at an edge, so that each extends
-    # it by its three steps (28 points) before it rescales. Shared: search 2
-    # reuses 7 points, search 3 all 7, search 4 all 28 of search 2's: 42 solves
-    # fewer, and the same searches with the same outcome.
+    # the 7 among them), whose best level lies inside it (at -5.5, with the
+    # Lyapunov bound of the LMIs), so that neither extends it before it
+    # rescales. Shared: search 2 reuses 7 points, search 3 all 7, search 4 all
+    # 25 of search 2's: 39 solves fewer, and the same searches with the same
+    # outcome.
     import piezofgm.synthesis.robust as robust
     from piezofgm.synthesis.lmis import LMIProblem
 
@@ -70,7 +75,8 @@ def test_searches_of_one_prescaling_share_their_levels(monkeypatch):
     def run():
         solves.clear()
         with pytest.raises(SynthesisError, match="after 4 multiplier searches") as exc:
-            robust_hinfsyn_lmi(hand_plant(1.5), 1, 1, [UncertaintyBlock("real", 1)], multiplier="per_block")
+            robust_hinfsyn_lmi(hand_plant(1.5), 1, 1, [UncertaintyBlock("real", 1)], multiplier="per_block",
+                               certify_infeasibility=False)
         return str(exc.value), len(solves)
 
     shared_msg, shared = run()
@@ -78,7 +84,7 @@ def test_searches_of_one_prescaling_share_their_levels(monkeypatch):
     monkeypatch.setattr(robust, "_solve_once", lambda *a, **k: real_once(*a, **{**k, "memos": None}))
     plain_msg, plain = run()
     assert shared_msg == plain_msg
-    assert plain - shared == 42
+    assert plain - shared == 39
 
 
 def test_search_plan_widens_and_falls_back():

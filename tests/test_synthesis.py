@@ -448,14 +448,14 @@ def test_dk_multiplier_step_certifies_the_fixed_loop():
     # the multiplier step of the D-K iteration: for a fixed closed loop, the per-block
     # multipliers and alpha of the analysis LMI must satisfy the scaled small-gain
     # condition, checked in the frequency domain (Hamiltonian bisection)
-    from piezofgm.synthesis.robust import _best_multipliers
+    from piezofgm.synthesis.multipliers import best_multipliers
     from piezofgm.synthesis.verification import _scaled_norm
 
     P = modal_uncertain_plant()
     blocks = [UncertaintyBlock("real", 1), UncertaintyBlock("real", 1)]
     _, CL, _, _ = robust_hinfsyn_lmi(P, 1, 1, blocks)
     cl = tuple(np.asarray(M, float) for M in (CL.A, CL.B, CL.C, CL.D))
-    beta, alpha = _best_multipliers(cl, [1, 1], 1e-9, "CLARABEL", {})
+    beta, alpha = best_multipliers(cl, [1, 1], 1e-9, "CLARABEL", {})
     assert np.all(beta > 0)
     nominal = hinf_norm(control.ss(cl[0], cl[1][:, 2:], cl[2][2:], cl[3][2:, 2:]))[0]
     assert alpha >= nominal * (1 - 1e-6)
@@ -479,11 +479,12 @@ def test_robust_per_block_certificate_on_perturbed_plants():
 
 
 def test_synthesis_modules_import_in_order():
-    # checks < scaling < verification < dgkf < lmis < nominal, robust: the one
-    # verification path knows nothing of the LMIs (no cycles in the package)
+    # checks < scaling < verification < dgkf < obstruction < lmis < multipliers <
+    # nominal, robust: the one verification path knows nothing of the LMIs (no
+    # cycles in the package)
     import ast
 
-    order = ["checks", "scaling", "verification", "dgkf", "lmis", "nominal", "robust"]
+    order = ["checks", "scaling", "verification", "dgkf", "obstruction", "lmis", "multipliers", "nominal", "robust"]
     pkg = Path(__file__).resolve().parents[1] / "src" / "piezofgm" / "synthesis"
     for k, name in enumerate(order):
         tree = ast.parse((pkg / f"{name}.py").read_text())
@@ -518,7 +519,8 @@ class _FlakyProblem:
         ("CLARABEL", {"verbose": False}, 1, "optimal", 2),  # one failure: the retry's status
         ("CLARABEL", {}, 2, "solver_error", 2),  # two failures: reported, never raised
         ("SCS", {}, 1, "solver_error", 1),  # only Clarabel is retried
-        ("CLARABEL", {"static_regularization_constant": 1e-9}, 1, "solver_error", 1),  # the caller's setting stands
+        # a caller's own setting is raised tenfold for the retry
+        ("CLARABEL", {"static_regularization_constant": 1e-9}, 1, "optimal", 2),
     ],
 )
 def test_solve_problem_retries_a_clarabel_failure_once(solver, options, fail, status, calls):
@@ -529,5 +531,8 @@ def test_solve_problem_retries_a_clarabel_failure_once(solver, options, fail, st
     assert solve_problem(prob, solver, options, stats).startswith(status)
     assert len(prob.calls) == calls and stats["retries"] == calls - 1
     assert prob.calls[0] == (solver, options)
+    # every solve is counted once, by its final status
+    assert stats["status"] == {status: 1}
     if calls == 2:
-        assert prob.calls[1] == (solver, {**options, "static_regularization_constant": 1e-7})
+        reg = 10 * options.get("static_regularization_constant", 1e-8)
+        assert prob.calls[1] == (solver, {**options, "static_regularization_constant": pytest.approx(reg)})

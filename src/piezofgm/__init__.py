@@ -27,6 +27,8 @@ synthesis.nominal        nominal H-infinity synthesis by LMIs (``hinfsyn_lmi``)
 synthesis.robust         robust synthesis against structured uncertainty (``robust_hinfsyn_lmi``)
 synthesis.verification   the one verification path of every synthesis route
 synthesis.lmis           the bounded-real-lemma LMI and the controller reconstruction
+synthesis.obstruction    solver-free and dual proofs that no robust controller exists
+synthesis.multipliers    the D step: S-procedure multipliers for a fixed closed loop
 synthesis.scaling        scaling of the plant, balancing of the controller
 synthesis.checks         argument checks, solver options, ``SynthesisError``
 synthesis.dgkf           two-Riccati (DGKF) conditions and the central controller

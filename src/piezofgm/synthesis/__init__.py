@@ -12,15 +12,20 @@ verification  the one verification path of every synthesis route
               :class:`VerifiedController`), the scaled small-gain certificate,
               robust stability on uncertainty samples, checks on the full-order model
 lmis          the bounded-real-lemma LMI, the scaled problem data, the controller
-              reconstruction and the back-off shared by the LMI routes
+              reconstruction and the back-off shared by the LMI routes; every solve
+              counted by status, an inaccurate level used only if its LMI holds
+obstruction   checked proofs that no robust controller exists for the S-procedure
+              formulation (Parrott's bound; per-block dual certificates)
+multipliers   the multiplier (D) step of the D-K iteration
 scaling       scaling of the plant and balancing of the controller realisation
 checks        argument checks, solver options, :class:`SynthesisError`
 dgkf          two-Riccati (DGKF) conditions and the central controller
 lqr           LQR and LQG designs on the modal model
 
 Inside the package a module imports only those before it in the order
-``checks`` < ``scaling`` < ``verification`` < ``dgkf`` < ``lmis`` < ``nominal``,
-``robust`` (``dgkf`` and ``lqr`` import none of them). The public names
+``checks`` < ``scaling`` < ``verification`` < ``dgkf`` < ``obstruction`` <
+``lmis`` < ``multipliers`` < ``nominal``, ``robust`` (``dgkf`` and ``lqr``
+import none of them). The public names
 (:func:`hinfsyn_lmi`, :func:`robust_hinfsyn_lmi`, :class:`SynthesisError`,
 :class:`VerifiedController`) are loaded lazily.
 """

@@ -17,6 +17,7 @@ from piezofgm.models.hinfnorm import state_space_data
 
 __all__ = [
     "CLARABEL_RETRY",
+    "OUTCOMES",
     "SOLVED",
     "SynthesisError",
     "check_bool",
@@ -32,9 +33,48 @@ __all__ = [
 SOLVED = ("optimal", "optimal_inaccurate")
 
 
+#: What a synthesis without a controller found (:attr:`SynthesisError.outcome`):
+#:
+#: - ``infeasible``: proven, with a checked certificate that no controller exists
+#:   for the formulation (:mod:`piezofgm.synthesis.obstruction`);
+#: - ``solver_failure``: a solve failed or ended inaccurate without passing the
+#:   residual check, and no controller was verified;
+#: - ``not_verified``: controllers were rebuilt, none passed the verification;
+#: - ``not_found``: every LMI solved, infeasible at each multiplier searched, but
+#:   no proof covers all multipliers.
+#:
+#: Only ``infeasible`` says that no controller exists; the others leave it open.
+OUTCOMES = ("infeasible", "solver_failure", "not_verified", "not_found")
+
+
 class SynthesisError(RuntimeError):
     """Raised when a synthesis fails (infeasible LMI, solver trouble, or a
-    controller that fails the a-posteriori verification)."""
+    controller that fails the a-posteriori verification).
+
+    Parameters
+    ----------
+    message : str
+        What failed.
+    outcome : str, optional
+        One of :data:`OUTCOMES` (default ``'solver_failure'``, the outcome that
+        claims nothing).
+    certificate : dict, optional
+        The checked proof of an ``infeasible`` outcome
+        (:meth:`~piezofgm.synthesis.obstruction.Obstruction.as_dict`).
+    solve_counts : dict, optional
+        Solves of the design by final status.
+    """
+
+    def __init__(self, message: str = "", *, outcome: str = "solver_failure",
+                 certificate: dict[str, Any] | None = None, solve_counts: dict[str, int] | None = None):
+        super().__init__(message)
+        if outcome not in OUTCOMES:
+            raise ValueError(f"outcome must be one of {OUTCOMES}, got {outcome!r}")
+        if outcome == "infeasible" and not certificate:
+            raise ValueError("an 'infeasible' outcome needs its certificate")
+        self.outcome = outcome
+        self.certificate = dict(certificate or {})
+        self.solve_counts = dict(solve_counts or {})
 
 
 def check_int(value: Any, name: str, low: int = 1) -> int:

@@ -24,16 +24,56 @@ from piezofgm.synthesis.checks import CLARABEL_RETRY, SOLVED, SynthesisError, pl
 from piezofgm.synthesis.scaling import balance_controller, compute_scaling, pow2
 from piezofgm.synthesis.verification import verify_controller
 
-__all__ = ["Core", "LMIProblem", "backoff_and_verify", "backoff_candidates", "reconstruct", "record_backoff",
-           "solve_problem"]
+__all__ = ["LYAPUNOV_BOUND", "Core", "LMIProblem", "backoff_and_verify", "backoff_candidates", "count_status",
+           "reconstruct", "record_backoff", "solve_problem", "strictly_feasible"]
+
+#: Bound on the Lyapunov variables of the level minimisation and of the
+#: feasibility fallback, ``X, Y <= LYAPUNOV_BOUND * I`` (units of the scaled
+#: plant, whose entries are of order one). Without it the minimisation of a
+#: nearly singular problem (a small effort weight, a lightly damped mode under
+#: frequency uncertainty) drives ``X`` and ``Y`` towards infinity, where the
+#: interior-point iterations lose accuracy (condition numbers of 1e8 and
+#: "inaccurate" optima). With it the feasible set is compact and the optimum is
+#: attained; the level found is that of a storage function of bounded size, an
+#: upper bound of the infimum, from which the back-off starts.
+LYAPUNOV_BOUND = 1e4
+
+
+def count_status(stats: dict[str, Any] | None, status: str) -> None:
+    """Count one solve's status in ``stats["status"]`` (solver failures as ``'solver_error'``)."""
+    if stats is None:
+        return
+    key = "solver_error" if status.startswith("solver_error") else status
+    counts = stats.setdefault("status", {})
+    counts[key] = counts.get(key, 0) + 1
+
+
+def strictly_feasible(prob, eps: float) -> bool:
+    """Whether the values of a solved problem satisfy every constraint, the strict
+    LMIs (``>> eps I``, ``<< -eps I``) with a margin left (violation below ``eps``).
+
+    The check an ``optimal_inaccurate`` solution must pass before its level is used:
+    an LMI that holds strictly at the values certifies the level whatever the
+    solver's accuracy.
+    """
+    try:
+        for c in prob.constraints:
+            r = c.residual
+            if r is None:
+                return False
+            if not np.all(np.isfinite(r)) or float(np.max(r)) >= eps:
+                return False
+    except (ValueError, TypeError, np.linalg.LinAlgError):
+        return False
+    return True
 
 
 def solve_problem(prob, solver: str, solver_options: dict[str, Any], stats: dict[str, int] | None = None) -> str:
     """Solve a cvxpy problem and return its status, ``'solver_error: ...'`` if the solver failed.
 
     Never raises. A Clarabel failure is retried once with
-    :data:`~piezofgm.synthesis.checks.CLARABEL_RETRY`
-    (unless the caller set those options); the status is the retry's.
+    :data:`~piezofgm.synthesis.checks.CLARABEL_RETRY` (an option the caller
+    set is raised tenfold instead); the status is the retry's.
 
     Parameters
     ----------
@@ -43,7 +83,8 @@ def solve_problem(prob, solver: str, solver_options: dict[str, Any], stats: dict
     solver_options : dict
         Keyword arguments of :meth:`cvxpy.Problem.solve`.
     stats : dict, optional
-        Counts the retries in ``stats["retries"]``.
+        Counts the retries in ``stats["retries"]`` and the final statuses in
+        ``stats["status"]`` (:func:`count_status`).
 
     Returns
     -------
@@ -62,11 +103,13 @@ def solve_problem(prob, solver: str, solver_options: dict[str, Any], stats: dict
             return f"solver_error: {type(exc).__name__}: {exc}"
 
     status = attempt(solver_options)
-    retry = {k: v for k, v in CLARABEL_RETRY.items() if k not in solver_options}
-    if status.startswith("solver_error") and str(solver).upper() == "CLARABEL" and retry:
+    # the retry's settings; a setting the caller chose already is raised tenfold instead
+    retry = {k: (10.0 * float(solver_options[k]) if k in solver_options else v) for k, v in CLARABEL_RETRY.items()}
+    if status.startswith("solver_error") and str(solver).upper() == "CLARABEL":
         status = attempt({**solver_options, **retry})
         if stats is not None:
             stats["retries"] = stats.get("retries", 0) + 1
+    count_status(stats, status)
     return status
 
 
@@ -85,17 +128,19 @@ class LMIProblem:
 
     certifies V' + z^T S^-1 z - w^T R w < 0.
 
-    Problems: ``prob_min`` (minimise the level ``g``), and at the fixed level
-    ``p_level``: ``prob_rho`` (smallest common bound ``r`` on ``X`` and ``Y``),
-    ``prob_back`` (best-conditioned coupling ``t`` with ``X, Y <= p_rho I``) and
-    ``prob_feas`` (any strictly feasible point).
+    Problems: ``prob_min`` (minimise the level ``g`` with ``X, Y <=``
+    :data:`LYAPUNOV_BOUND` ``I``), and at the fixed level ``p_level``:
+    ``prob_rho`` (smallest common bound ``r`` on ``X`` and ``Y``), ``prob_back``
+    (best-conditioned coupling ``t`` with ``X, Y <= p_rho I``) and ``prob_feas``
+    (any strictly feasible point with ``X, Y <=`` :data:`LYAPUNOV_BOUND` ``I``).
     """
 
     def __init__(self, A, B1, B2, C1, C2, D11, D12, D21, n_unc: int, eps: float):
         import cvxpy as cp
 
         self.cp = cp
-        self.stats = {"retries": 0}  # solver failures retried (solve_problem)
+        self.stats: dict[str, Any] = {"retries": 0, "status": {}}  # retries and statuses (solve_problem)
+        self.eps = float(eps)
         n = A.shape[0]
         nw, nz = B1.shape[1], C1.shape[0]
         nu, ny = B2.shape[1], C2.shape[0]
@@ -119,9 +164,10 @@ class LMIProblem:
         size = 2 * n + nw + nz
         coup = cp.bmat([[X, eye_n], [eye_n, Y]])
         coup = 0.5 * (coup + coup.T)
+        bound = [X << LYAPUNOV_BOUND * eye_n, Y << LYAPUNOV_BOUND * eye_n]
         self.prob_min = cp.Problem(
             cp.Minimize(g),
-            [self._brl(g) << -eps * np.eye(size), coup >> eps * np.eye(2 * n)],
+            [self._brl(g) << -eps * np.eye(size), coup >> eps * np.eye(2 * n), *bound],
         )
         r = cp.Variable(nonneg=True)
         self.r = r
@@ -136,7 +182,7 @@ class LMIProblem:
             [lmi_level, coup >> t * np.eye(2 * n), X << self.p_rho * eye_n, Y << self.p_rho * eye_n],
         )
         # fallback: any strictly feasible point at the level
-        self.prob_feas = cp.Problem(cp.Minimize(0), [lmi_level, coup >> eps * np.eye(2 * n)])
+        self.prob_feas = cp.Problem(cp.Minimize(0), [lmi_level, coup >> eps * np.eye(2 * n), *bound])
 
     def _brl(self, gexpr):
         """The (symmetrised) bounded-real-lemma matrix at the level ``gexpr``."""
@@ -180,9 +226,19 @@ class LMIProblem:
         status = solve_problem(prob, solver, solver_options, self.stats)
         return status, time.perf_counter() - t0
 
-    def solved(self, status: str, var: str = "X") -> bool:
-        """True if ``status`` is usable and the variable ``var`` has a value."""
-        return status in SOLVED and self.vars[var].value is not None
+    def solved(self, status: str, var: str = "X", prob=None) -> bool:
+        """True if ``status`` is usable and the variable ``var`` has a value.
+
+        An ``optimal_inaccurate`` solution is usable only if ``prob`` is given and
+        its values satisfy every constraint strictly (:func:`strictly_feasible`).
+        """
+        if status not in SOLVED or self.vars[var].value is None:
+            return False
+        if status == "optimal":
+            return True
+        ok = prob is not None and strictly_feasible(prob, self.eps)
+        self.stats.setdefault("inaccurate", {"checked": 0, "rejected": 0})["checked" if ok else "rejected"] += 1
+        return ok
 
     def values(self) -> dict[str, np.ndarray | None]:
         """Current values of the LMI variables (copies)."""
@@ -342,7 +398,10 @@ class Core:
             # outputs r u and inputs r w_r into y: the closed loop of P is a sub-block
             # of the regularised one, so a level certified there holds on P
             data = dgkf.regularize(data, self.regularize, True, True)
+        stats = self.lmi.stats if hasattr(self, "lmi") else None
         self.lmi = LMIProblem(*data, n_unc=self.n_unc, eps=self.eps)
+        if stats is not None:  # the counts go on across a rebuild
+            self.lmi.stats = stats
         if beta is not None:
             self.lmi.set_beta(beta)
         self.t_build += time.perf_counter() - t0
@@ -395,16 +454,18 @@ def backoff_candidates(core: Core, level_scaled: float, rho_factor: float, solve
     rec["solves"] = []
     status, dt = lmi.solve(lmi.prob_rho, solver, solver_options)
     rec["solves"].append({"step": "min_rho", "status": status, "time": dt})
+    # an inaccurate solution of the back-off LMIs is only a candidate: its controller
+    # is rebuilt and verified independently before anything of it is used
     if status in SOLVED and lmi.r.value is not None:
         rho_min = float(lmi.r.value)
         lmi.p_rho.value = max(rho_factor * rho_min, 1e-12)
         status, dt = lmi.solve(lmi.prob_back, solver, solver_options)
         rec["solves"].append({"step": "max_t", "status": status, "time": dt, "rho": float(lmi.p_rho.value)})
-        if lmi.solved(status):
+        if status in SOLVED and lmi.vars["X"].value is not None:
             yield "max_t", status, lmi.values()
     status, dt = lmi.solve(lmi.prob_feas, solver, solver_options)
     rec["solves"].append({"step": "feasible", "status": status, "time": dt})
-    if lmi.solved(status):
+    if status in SOLVED and lmi.vars["X"].value is not None:
         yield "feasible", status, lmi.values()
 
 

@@ -167,8 +167,12 @@ def hinfsyn_lmi(
     balancing, free scaling of ``u`` and ``y``, uniform scaling of ``w`` and
     ``z`` undone on the norm). The LMI is the bounded-real lemma after the
     change of variables of Gahinet & Apkarian / Scherer et al.; the controller
-    is rebuilt from ``N M^T = I - X Y`` (SVD). A solver result flagged
-    ``optimal_inaccurate`` is used only through the verified controller.
+    is rebuilt from ``N M^T = I - X Y`` (SVD). The level minimisation bounds
+    the Lyapunov variables (:data:`~piezofgm.synthesis.lmis.LYAPUNOV_BOUND`).
+    A level from a solve flagged ``optimal_inaccurate`` is used only if its LMI
+    holds strictly at the returned values; a back-off solution so flagged only
+    through the verified controller. ``info["solve_counts"]`` counts the solves
+    by final status.
 
     On 25 generated doubly singular beam-like plants the LMI route alone ends
     0.5-17 % above the exact (Nevanlinna-Pick) infimum, with the refinement
@@ -208,11 +212,18 @@ def hinfsyn_lmi(
     sides = _singular_sides(core.scaled)
     if singular_refinement and any(sides):
         best = _refine_singular(core, P, info, best, sides, backoff, retry, tol, margin)
+    counts = dict(core.lmi.stats["status"])
+    rejected = core.lmi.stats.get("inaccurate", {}).get("rejected", 0)
+    if rejected:
+        counts["inaccurate_rejected"] = rejected
     if best is None:
-        raise SynthesisError(lmi_failure or "hinfsyn_lmi: no verified controller")
+        failed = counts.get("solver_error", 0) + rejected
+        raise SynthesisError(lmi_failure or "hinfsyn_lmi: no verified controller",
+                             outcome="solver_failure" if failed else "not_verified", solve_counts=counts)
     if lmi_failure is not None:
         info["lmi_failure"] = lmi_failure
     info["solver_retries"] = core.lmi.stats["retries"]
+    info["solve_counts"] = counts
     info["times"]["total"] = time.perf_counter() - t_start
     return best.result(info)
 
@@ -226,7 +237,7 @@ def _minimise_level(core: Core, info: dict[str, Any], refine_steps: int, solver:
     status, dt = lmi.solve(lmi.prob_min, solver, solver_options)
     info["times"]["solve_min"] = dt
     info["solver_status"] = status
-    if not lmi.solved(status, "g"):
+    if not lmi.solved(status, "g", prob=lmi.prob_min):
         # fall back to a bisection on the level with the (better conditioned)
         # feasibility problem
         t0 = time.perf_counter()
@@ -247,7 +258,7 @@ def _minimise_level(core: Core, info: dict[str, Any], refine_steps: int, solver:
         info["times"]["solve_min"] += dt
         info["solver_status"] = status
         info["rescaled"] = True
-        if not lmi.solved(status, "g"):
+        if not lmi.solved(status, "g", prob=lmi.prob_min):
             raise SynthesisError(
                 f"hinfsyn_lmi: the rescaled H-infinity LMI could not be solved (solver status {status!r})"
             )
@@ -272,7 +283,7 @@ def _feasible_bisection(lmi, lo: float, hi: float, steps: int, solver: str, solv
         mid = math.sqrt(lo * hi)
         lmi.p_level.value = mid
         st, _ = lmi.solve(lmi.prob_feas, solver, solver_options)
-        if lmi.solved(st):
+        if lmi.solved(st, prob=lmi.prob_feas):
             hi = mid
         else:
             lo = mid
@@ -290,7 +301,7 @@ def _bisect_level(core: Core, solver: str, solver_options: dict, rtol: float = 1
         n_solves += 1
         lmi.p_level.value = float(level)
         status, _ = lmi.solve(lmi.prob_feas, solver, solver_options)
-        return lmi.solved(status)
+        return lmi.solved(status, prob=lmi.prob_feas)
 
     hi = 1.0
     A, B, C, D = core.scaled[0], core.scaled[1], core.scaled[3], core.scaled[5]

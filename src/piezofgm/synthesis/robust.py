@@ -22,20 +22,25 @@ from typing import Any, Mapping, Sequence
 import control
 import numpy as np
 
-from piezofgm.models.interconnect import lower_lft_data
 from piezofgm.models.uncertainty import UncertaintyBlock, UncertaintyStructure
 from piezofgm.synthesis.checks import (
-    SOLVED,
     SynthesisError,
     check_common,
     check_float,
     check_int,
     solver_options as _solver_options,
 )
-from piezofgm.synthesis.lmis import Core, backoff_and_verify, reconstruct, record_backoff, solve_problem
+from piezofgm.synthesis.lmis import Core, backoff_and_verify, backoff_candidates, record_backoff
+from piezofgm.synthesis.multipliers import best_multipliers, scaled_closed_loop
+from piezofgm.synthesis.obstruction import multiplier_obstruction
 from piezofgm.synthesis.verification import RobustMeasure, uncertainty_samples
 
-__all__ = ["MultiplierSearch", "robust_hinfsyn_lmi", "search_plan"]
+__all__ = ["DK_BACKOFF", "MultiplierSearch", "robust_hinfsyn_lmi", "search_plan"]
+
+#: The D step of the D-K iteration analyses the controller of a solution at this
+#: factor above the K step's optimal level (a strictly interior point).
+DK_BACKOFF = 1.05
+
 
 
 def robust_hinfsyn_lmi(
@@ -63,6 +68,7 @@ def robust_hinfsyn_lmi(
     solver: str = "CLARABEL",
     solver_options: dict[str, Any] | None = None,
     fallback: bool = True,
+    certify_infeasibility: bool = True,
 ) -> tuple[control.StateSpace, control.StateSpace, float, dict[str, Any]]:
     """Robust H-infinity controller against structured uncertainty (S-procedure).
 
@@ -130,6 +136,14 @@ def robust_hinfsyn_lmi(
         True; ignored when ``beta`` is fixed). The first search that gives a
         verified controller is returned, so a design that succeeds at once is
         the same with or without fallback.
+    certify_infeasibility : bool, optional
+        Before any search, look for a proof that no controller and no
+        multipliers of the formulation satisfy the S-procedure condition
+        (:func:`~piezofgm.synthesis.obstruction.multiplier_obstruction`); with
+        one, raise at once with outcome ``infeasible`` and the certificate. With
+        per-block multipliers, a proof for the scalar multiplier drops the
+        scalar searches from the plan (default True; ignored when ``beta`` is
+        fixed).
 
     Returns
     -------
@@ -150,18 +164,26 @@ def robust_hinfsyn_lmi(
         ``verified`` is the returned controller as a
         :class:`~piezofgm.synthesis.VerifiedController` (``achieved`` = ``alpha``);
         ``search_attempt`` (0-based index in :func:`search_plan` of the search
-        that gave the controller; ``multiplier`` and ``solver_retries`` are that
-        search's) and ``search_attempts`` (each search tried, with its error).
+        that gave the controller; ``multiplier`` is that search's),
+        ``search_attempts`` (each search tried, with its error and outcome),
+        ``solve_counts`` (every LMI solve of the design by final status, with
+        ``inaccurate_rejected``: inaccurate solutions that failed the residual
+        check), ``solver_retries`` (of all searches) and, where a proof dropped
+        the scalar searches, ``scalar_obstruction``.
 
     Raises
     ------
     TypeError, ValueError
         For invalid arguments (the message names the argument).
     SynthesisError
-        If no search of the plan gives a verified controller (the LMI is
-        infeasible for every multiplier tried, the controller fails the
-        verification, or a checked uncertainty sample is unstable); the
-        message lists every search tried and why it failed.
+        If no search of the plan gives a verified controller; the message
+        lists every search tried and why it failed. Its ``outcome``
+        (:data:`~piezofgm.synthesis.checks.OUTCOMES`) is ``infeasible`` only
+        with a checked proof (``certificate``) that no controller exists for
+        the formulation; otherwise ``not_verified`` (controllers rebuilt, none
+        verified), ``solver_failure`` (solves failed or were rejected as
+        inaccurate) or ``not_found`` (every LMI infeasible at the multipliers
+        searched, without a proof for all), with ``solve_counts``.
 
     Examples
     --------
@@ -197,22 +219,56 @@ def robust_hinfsyn_lmi(
     plan = search_plan(multiplier, check_float(beta_range, "beta_range", low=1.0),
                        check_int(beta_grid, "beta_grid", low=2), fallback=bool(fallback) and beta is None)
     t_start = time.perf_counter()
+    A, B, C, D = (np.asarray(M, float) for M in (P.A, P.B, P.C, P.D))
+    totals: dict[str, Any] = {"status": {}, "retries": 0}
+    sizes = list(structure.sizes)
+    # a proof that the configured formulation has no solution ends the design at
+    # once; with per-block multipliers, a proof for the scalar one (a special case)
+    # drops the scalar searches of the plan
+    prove = bool(certify_infeasibility) and beta is None
+    proof = multiplier_obstruction(A, B, C, D, sizes, nmeas, ncon, multiplier, solver=solver,
+                                   solver_options=common["solver_options"]) if prove else None
+    if proof is not None:
+        raise SynthesisError(f"robust_hinfsyn_lmi: infeasible: {proof.describe()}", outcome="infeasible",
+                             certificate=proof.as_dict(), solve_counts={})
+    scalar_proof = None
+    if prove and multiplier == "per_block" and len(plan) > 1:
+        scalar_proof = multiplier_obstruction(A, B, C, D, sizes, nmeas, ncon, "scalar")
+        if scalar_proof is not None:
+            plan = [step for step in plan if step["multiplier"] != "scalar"]
     tried: list[dict[str, Any]] = []
     # the searches of the plan with the same prescaling share the LMI levels they
     # solved before any rescaling: a fresh Core is the same for each of them
     memos: dict[tuple, tuple[dict, dict]] = {}
     for k, step in enumerate(plan):
         try:
-            K, CL, alpha, info = _solve_once(P, nmeas, ncon, structure, **step, **common, memos=memos)
+            K, CL, alpha, info = _solve_once(P, nmeas, ncon, structure, **step, **common, memos=memos,
+                                             totals=totals)
         except SynthesisError as exc:
-            tried.append({**step, "error": str(exc)})
+            tried.append({**step, "error": str(exc), "outcome": exc.outcome})
             continue
-        info.update(search_attempt=k, search_attempts=tried + [{**step, "error": ""}])
+        info.update(search_attempt=k, search_attempts=tried + [{**step, "error": "", "outcome": "verified"}],
+                    solve_counts=dict(totals["status"]), solver_retries=totals["retries"])
+        if scalar_proof is not None:
+            info["scalar_obstruction"] = scalar_proof.as_dict()
         info["times"]["total"] = time.perf_counter() - t_start
         return K, CL, alpha, info
-    raise SynthesisError("robust_hinfsyn_lmi: no certified controller after "
-                         f"{len(tried)} multiplier searches: " + "; ".join(
-                             f"[{i + 1}] {_describe(t)}: {t['error']}" for i, t in enumerate(tried)))
+    outcomes = {t["outcome"] for t in tried}
+    outcome = next(o for o in ("not_verified", "solver_failure", "not_found") if o in outcomes or o == "not_found")
+    skipped = (f"; the scalar-multiplier searches were skipped: {scalar_proof.describe()}"
+               if scalar_proof is not None else "")
+    raise SynthesisError(
+        f"robust_hinfsyn_lmi: no certified controller after {len(tried)} multiplier searches "
+        f"(outcome {outcome}): "
+        + "; ".join(f"[{i + 1}] {_describe(t)}: {t['error']}" for i, t in enumerate(tried)) + skipped,
+        outcome=outcome, solve_counts=dict(totals["status"]))
+
+
+def _search_outcome(stats: Mapping[str, Any]) -> str:
+    """``solver_failure`` if a solve of the search failed or was rejected as
+    inaccurate, else ``not_found``."""
+    failed = stats.get("status", {}).get("solver_error", 0) + stats.get("inaccurate", {}).get("rejected", 0)
+    return "solver_failure" if failed else "not_found"
 
 
 def search_plan(multiplier: str, beta_range: float, beta_grid: int, *,
@@ -272,12 +328,14 @@ def _describe(step: Mapping[str, Any]) -> str:
 def _solve_once(P, nmeas, ncon, structure: UncertaintyStructure, *, multiplier: str, beta_range: float,
                 beta_grid: int, start: str, beta, backoff, retry, tol, stability_margin, eps, rho_factor,
                 beta_tol, dk_iterations, dk_rtol, n_vertices_max, n_samples, seed, solver, solver_options,
-                memos: dict[tuple, tuple[dict, dict]] | None = None):
+                memos: dict[tuple, tuple[dict, dict]] | None = None, totals: dict[str, Any] | None = None):
     """One multiplier search of :func:`robust_hinfsyn_lmi`, then the back-off and verification.
 
     ``memos`` maps a prescaling (its scale groups) to the levels and LMI values
     solved with a Core of that prescaling before any rescaling of its
-    performance channels; a search of the same prescaling reuses them."""
+    performance channels; a search of the same prescaling reuses them.
+    ``totals`` receives the search's solves by status and its retries (also when
+    it fails). A failure raises :class:`SynthesisError` with the search's outcome."""
     search_opts = dict(beta_range=beta_range, beta_tol=beta_tol, beta_grid=beta_grid,
                        dk_iterations=dk_iterations, dk_rtol=dk_rtol, start=start)
     t_start = time.perf_counter()
@@ -288,14 +346,37 @@ def _solve_once(P, nmeas, ncon, structure: UncertaintyStructure, *, multiplier: 
     scale_groups = sizes if multiplier == "per_block" else ([sum(sizes)] if sizes else [])
     core = Core(P, nmeas, ncon, scale_groups, eps)
     memo = None if memos is None else memos.setdefault(tuple(scale_groups), ({}, {}))
+    try:
+        return _search_and_verify(core, P, structure, sizes, beta, multiplier, search_opts, backoff, retry,
+                                  tol, stability_margin, rho_factor, n_vertices_max, n_samples, seed, solver,
+                                  solver_options, memo, t_start)
+    finally:
+        if totals is not None:
+            stats = core.lmi.stats
+            for key, count in stats["status"].items():
+                totals["status"][key] = totals["status"].get(key, 0) + count
+            rejected = stats.get("inaccurate", {}).get("rejected", 0)
+            if rejected:
+                totals["status"]["inaccurate_rejected"] = totals["status"].get("inaccurate_rejected", 0) + rejected
+            totals["retries"] += stats["retries"]
+
+
+def _search_and_verify(core: Core, P, structure, sizes, beta, multiplier, search_opts, backoff, retry, tol,
+                       stability_margin, rho_factor, n_vertices_max, n_samples, seed, solver, solver_options,
+                       memo, t_start):
+    """The body of :func:`_solve_once` on its Core."""
     search = MultiplierSearch(core, sizes, solver, solver_options, memo=memo)
     info: dict[str, Any] = {"times": {"scaling": core.t_scaling, "build": core.t_build}}
     t0 = time.perf_counter()
-    log_b, a_opt = search.run(beta, multiplier, **search_opts)
+    try:
+        log_b, a_opt = search.run(beta, multiplier, **search_opts)
+    except SynthesisError as exc:
+        raise SynthesisError(str(exc), outcome=_search_outcome(core.lmi.stats)) from exc
     info["times"]["beta_search"] = time.perf_counter() - t0
     info["times"]["build"] = core.t_build
     if not np.isfinite(a_opt):
-        raise SynthesisError("robust_hinfsyn_lmi: the robust LMI is infeasible for the given multiplier(s)")
+        raise SynthesisError("robust_hinfsyn_lmi: the robust LMI is infeasible for the given multiplier(s)",
+                             outcome=_search_outcome(core.lmi.stats))
     bs = 10.0 ** log_b
     core.lmi.set_beta(search.channel_beta(bs))
     beta_user = bs * search.conv
@@ -314,13 +395,13 @@ def _solve_once(P, nmeas, ncon, structure: UncertaintyStructure, *, multiplier: 
         core, P, a_opt, (backoff,) + retry, rho_factor, solver, solver_options,
         tol=tol, margin=stability_margin * core.slow, measure=measure, attempts=attempts)
     if verified is None:
+        rebuilt = any("verification" in a or "conditioning" in a for a in attempts)
         raise SynthesisError(
             f"robust_hinfsyn_lmi: no verified controller after back-offs {sorted({a['backoff'] for a in attempts})}; "
-            f"last failure: {failure} (LMI optimum {info['lmi_optimum']:.6g}, beta {info['beta']})"
-        )
+            f"last failure: {failure} (LMI optimum {info['lmi_optimum']:.6g}, beta {info['beta']})",
+            outcome="not_verified" if rebuilt else "solver_failure")
     record_backoff(info, rec)
-    info.update(attempts=attempts, nominal_performance=rec["verification"]["nominal_performance"],
-                solver_retries=core.lmi.stats["retries"])
+    info.update(attempts=attempts, nominal_performance=rec["verification"]["nominal_performance"])
     info["times"]["total"] = time.perf_counter() - t_start
     return verified.result(info)
 
@@ -394,7 +475,7 @@ class MultiplierSearch:
         lmi = self.core.lmi
         lmi.set_beta(self.channel_beta(bs))
         status, dt = lmi.solve(lmi.prob_min, self.solver, self.solver_options)
-        ok = lmi.solved(status, "g")
+        ok = lmi.solved(status, "g", prob=lmi.prob_min)
         val = float(lmi.vars["g"].value) if ok else math.inf
         self._levels[key] = val
         if ok:
@@ -495,6 +576,22 @@ class MultiplierSearch:
         x, a_opt = _golden(lambda x: self.evaluate(np.full(nb, x)), grid[k] - step, grid[k] + step, beta_tol)
         return np.full(nb, x), a_opt
 
+    def _interior_solution(self, log_b, a_opt: float) -> dict[str, Any] | None:
+        """LMI values at the multipliers ``log_b`` at the level ``DK_BACKOFF * a_opt``,
+        best-conditioned (:func:`~piezofgm.synthesis.lmis.backoff_candidates`); the
+        optimum's own values if those LMIs are not solved.
+
+        The D step analyses the closed loop of this solution's controller: at the
+        optimum itself ``I - X Y`` is nearly singular, the controller's realisation
+        degenerate and the analysis LMI too thin to solve reliably.
+        """
+        self.core.lmi.set_beta(self.channel_beta(10.0 ** np.asarray(log_b, float)))
+        rec: dict[str, Any] = {}
+        for _, _, v in backoff_candidates(self.core, DK_BACKOFF * a_opt, 3.0, self.solver, self.solver_options,
+                                          rec):
+            return v
+        return self.solution(log_b)
+
     def dk_iteration(self, log_b, a_opt: float, max_iter: int, rtol: float) -> tuple[np.ndarray, float]:
         """Per-block multipliers by D-K iteration from ``log_b`` (scaled units, level ``a_opt``).
 
@@ -503,7 +600,7 @@ class MultiplierSearch:
         K step. Returns the best ``(log_b, a_opt)`` (never worse than the start).
         """
         core = self.core
-        v = self.solution(log_b)
+        v = self._interior_solution(log_b, a_opt)
         for it in range(max_iter):
             rec: dict[str, Any] = {"iteration": it + 1}
             self.dk_records.append(rec)
@@ -511,11 +608,11 @@ class MultiplierSearch:
                 rec["stop"] = "LMI solution at the start not available"
                 break
             try:
-                cl = _scaled_closed_loop(core.lmi.data, v)
+                cl = scaled_closed_loop(core.lmi.data, v)
             except (SynthesisError, np.linalg.LinAlgError) as exc:
                 rec["stop"] = f"controller reconstruction failed: {exc}"
                 break
-            res = _best_multipliers(cl, self.sizes, core.eps, self.solver, self.solver_options, core.lmi.stats)
+            res = best_multipliers(cl, self.sizes, core.eps, self.solver, self.solver_options, core.lmi.stats)
             if res is None:
                 rec["stop"] = "multiplier LMI not solved"
                 break
@@ -530,23 +627,12 @@ class MultiplierSearch:
                 rec["stop"] = "no improvement"
                 break
             gain = 1.0 - a_new / a_opt
-            log_b, a_opt, v = lb_new, a_new, self.solution(lb_new)
+            log_b, a_opt, v = lb_new, a_new, self._interior_solution(lb_new, a_new)
             if gain < rtol:
                 rec["stop"] = f"improvement {gain:.2e} below dk_rtol"
                 break
         return log_b, a_opt
 
-
-def _scaled_closed_loop(data, v):
-    """Closed loop of the scaled design plant with the (scaled) controller rebuilt
-    from the LMI values ``v`` (``D22 = 0`` in the scaled data), by
-    :func:`piezofgm.models.interconnect.lower_lft_data`."""
-    A, B1, B2, C1, C2, D11, D12, D21 = data
-    (Ak, Bk, Ck, Dk), _ = reconstruct(data, v)
-    B = np.hstack([B1, B2])
-    C = np.vstack([C1, C2])
-    D = np.block([[D11, D12], [D21, np.zeros((C2.shape[0], B2.shape[1]))]])
-    return lower_lft_data(A, B, C, D, Ak, Bk, Ck, Dk, C2.shape[0], B2.shape[1])
 
 def _golden(f, a, b, tol, max_iter=40):
     """Golden-section minimisation of f on [a, b] (f may return inf)."""
@@ -566,43 +652,3 @@ def _golden(f, a, b, tol, max_iter=40):
             d = a + invphi * (b - a)
             fd = f(d)
     return (c, fc) if fc <= fd else (d, fd)
-
-
-def _best_multipliers(cl, sizes, eps, solver, solver_options, stats=None):
-    """Multiplier step of a D-K iteration: for a fixed closed loop, the per-block
-    multipliers that minimise the certified level (an LMI in ``(P, beta, alpha)``).
-
-    ``V' + sum_b beta_b (|z_b|^2 - |w_b|^2) + |y|^2 / alpha - alpha |f|^2 < 0`` is,
-    with ``V = x^T P x`` and a Schur complement on the performance outputs, linear
-    in ``P``, ``beta`` and ``alpha``. Returns ``(beta_per_block, alpha)`` in the
-    units of ``cl`` (``None`` if the LMI could not be solved).
-    """
-    import cvxpy as cp
-
-    A, B, C, D = cl
-    n = A.shape[0]
-    nu_ = int(sum(sizes))
-    nw, nz = B.shape[1], C.shape[0]
-    Pm = cp.Variable((n, n), symmetric=True)
-    bvar = cp.Variable(len(sizes), nonneg=True)
-    a = cp.Variable(nonneg=True)
-    sel = np.zeros((nu_, len(sizes)))
-    start = 0
-    for k, sz in enumerate(sizes):
-        sel[start:start + sz, k] = 1.0
-        start += sz
-    bch = sel @ bvar
-    Bt = cp.diag(bch)
-    Cu, Du = C[:nu_], D[:nu_]
-    Cp, Dp = C[nu_:], D[nu_:]
-    Rd = cp.hstack([bch, a * np.ones(nw - nu_)])
-    M11 = Pm @ A + A.T @ Pm + Cu.T @ Bt @ Cu
-    M12 = Pm @ B + Cu.T @ Bt @ Du
-    M22 = -cp.diag(Rd) + Du.T @ Bt @ Du
-    M = cp.bmat([[M11, M12, Cp.T], [M12.T, M22, Dp.T], [Cp, Dp, -a * np.eye(nz - nu_)]])
-    M = 0.5 * (M + M.T)
-    prob = cp.Problem(cp.Minimize(a), [M << -eps * np.eye(n + nw + nz - nu_), Pm >> eps * np.eye(n),
-                                       bvar >= eps])
-    if solve_problem(prob, solver, solver_options, stats) not in SOLVED or bvar.value is None:
-        return None
-    return np.asarray(bvar.value, float), float(a.value)

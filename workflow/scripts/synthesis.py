@@ -26,9 +26,10 @@ def main(snakemake):
     except SynthesisError as exc:
         if params["on_infeasible"] != "record":
             raise
-        log.warning("%s (control.on_infeasible: record; scope %s): no controller, the record says why",
-                    exc, snakemake.wildcards.scope)
-        ds = infeasible_record(kind, modal.n, str(exc))
+        log.warning("%s (control.on_infeasible: record; scope %s): no controller (outcome %s), the record "
+                    "says why", exc, snakemake.wildcards.scope, exc.outcome)
+        ds = infeasible_record(kind, modal.n, str(exc), outcome=exc.outcome, certificate=exc.certificate,
+                               solve_counts=exc.solve_counts)
     artifacts.write_netcdf(ds, snakemake.output[0], config=params,
                            title=f"{kind} H-infinity controller, n = {modal.n:g}", source="synthesis")
 

@@ -23,8 +23,11 @@ weights unsaid; each scenario of the study is one reading of them
 
 A scenario whose synthesis found no controller states it in its claims
 table (a claim ``robust controller certified ...`` or ``nominal controller
-certified ...`` that does not hold, the reason in its metric): every claim
-it does not state is ``not evaluated: <kind> synthesis infeasible ...``.
+certified ...``): it does not hold where the synthesis record proves that no
+controller exists (``not evaluated: <kind> synthesis infeasible ...`` on every
+claim the scenario does not state), and it is not evaluated where the record
+is undecided (a solver failure, a failed verification, a search without
+proof: ``not evaluated: <kind> synthesis without a controller ...``).
 
 The best scenario (:func:`best_scenario`): among the claims that state a
 finding of the paper (:data:`PAPER_FINDINGS`) and have a verdict in *every*
@@ -49,6 +52,7 @@ from matplotlib.figure import Figure
 from piezofgm.plotting import apply_style
 from piezofgm.plotting.assumptions import plot_assumption_map
 from piezofgm.studies.figures_control import control_figure
+from piezofgm.studies.synthesis_records import OUTCOME_TEXT
 from piezofgm.studies.tables import Table
 
 __all__ = ["ASSUMPTIONS_COLUMNS", "RANKING_COLUMNS", "PAPER_FINDINGS", "PAPER_SCENARIO", "claim_key",
@@ -177,25 +181,36 @@ def _missing_reason(key: str, cases: set[str], infeasible: str) -> str:
 
 
 def infeasible_reason(rows: Sequence[Mapping[str, Any]]) -> str:
-    """Why a scenario has no controller: its claim "<kind> controller certified ..." that does not hold.
+    """Why a scenario has no controller: its claim "<kind> controller certified ..." that
+    does not hold (proven: no controller exists) or is not evaluated (undecided).
 
     Returns ``""`` if every design of the scenario was certified (or it states no such claim).
 
     Examples
     --------
     >>> infeasible_reason([{"claim": "robust controller certified (LMI search) (n = 2)", "holds": "False",
-    ...                     "metric": "robust LMI infeasible for every multiplier"}])
-    'robust synthesis infeasible (n = 2): robust LMI infeasible for every multiplier'
+    ...                     "metric": "no controller exists (proof): Parrott's bound 1.38"}])
+    "robust synthesis infeasible (n = 2): no controller exists (proof): Parrott's bound 1.38"
+    >>> infeasible_reason([{"claim": "robust controller certified (LMI search) (n = 2)", "holds": "",
+    ...                     "metric": "not evaluated: solver failure (no proof either way): ..."}])
+    'robust synthesis without a controller (n = 2): solver failure (no proof either way): ...'
     """
     for r in rows:
         claim = str(r.get("claim", ""))
         kind = next((k for k in CERTIFIED if claim.startswith(f"{k} controller certified")), None)
-        if kind is not None and _verdict(r.get("holds")) is False:
-            m = _CASE.search(claim)
-            case = f" (n = {m.group('n')})" if m else ""
-            why = str(r.get("metric", "")).strip()
-            why = why if len(why) <= _WHY_MAX else why[: _WHY_MAX - 3] + "..."
-            return f"{kind} synthesis infeasible{case}" + (f": {why}" if why else "")
+        holds = _verdict(r.get("holds"))
+        if kind is None or holds is True:
+            continue
+        why = str(r.get("metric", "")).strip()
+        if holds == "":
+            if not why.startswith("not evaluated"):
+                continue
+            why = why[len("not evaluated"):].lstrip(": ")
+        m = _CASE.search(claim)
+        case = f" (n = {m.group('n')})" if m else ""
+        why = why if len(why) <= _WHY_MAX else why[: _WHY_MAX - 3] + "..."
+        what = "infeasible" if holds is False else "without a controller"
+        return f"{kind} synthesis {what}{case}" + (f": {why}" if why else "")
     return ""
 
 
@@ -285,6 +300,12 @@ def assumption_map(claims: Mapping[str, Sequence[Mapping[str, Any]]],
     return Table(rows, ASSUMPTIONS_COLUMNS, "The paper's claims evaluated in every scenario (assumption map)")
 
 
+def _undecided(metric: Any) -> bool:
+    """Whether a metric is that of a design whose synthesis ended undecided (no controller, no proof)."""
+    text = str(metric)
+    return text.startswith("not evaluated: ") and any(t in text for t in OUTCOME_TEXT.values())
+
+
 def best_scenario(table: Table) -> Table:
     """The scenarios ranked by the paper findings that hold in them; the first is the best.
 
@@ -297,7 +318,8 @@ def best_scenario(table: Table) -> Table:
     -------
     Table
         Columns :data:`RANKING_COLUMNS`, one row per scenario, best first:
-        ``certified`` (no design claim "... controller certified" fails),
+        ``certified`` (no design claim "... controller certified" fails or
+        is undecided: a synthesis without a controller and without proof),
         ``findings_holding`` of the ``findings_scored`` paper findings
         (:data:`PAPER_FINDINGS`) that have a verdict in every certified
         scenario; uncertified scenarios last, ties to the fewest overrides,
@@ -318,13 +340,16 @@ def best_scenario(table: Table) -> Table:
     """
     by_s: dict[str, dict[str, Any]] = {}
     ovs: dict[str, str] = {}
+    without: set[str] = set()  # scenarios with a design that has no controller (proven or undecided)
+    cert = tuple(f"{k} controller certified" for k in CERTIFIED)
     for r in table.rows:
-        by_s.setdefault(r["scenario"], {})[r["claim"]] = _verdict(r["holds"])
+        h = by_s.setdefault(r["scenario"], {})[r["claim"]] = _verdict(r["holds"])
         ovs[r["scenario"]] = r["overrides"]
+        if str(r["claim"]).startswith(cert) and (h is False or (h == "" and _undecided(r.get("metric", "")))):
+            without.add(r["scenario"])
     if not by_s:
         raise ValueError("the assumption map has no scenario")
-    certified = {s: not any(c.startswith(tuple(f"{k} controller certified" for k in CERTIFIED)) and h is False
-                            for c, h in v.items()) for s, v in by_s.items()}
+    certified = {s: s not in without for s in by_s}
     pool = [v for s, v in by_s.items() if certified[s]] or list(by_s.values())
     claims = set.intersection(*(set(v) for v in pool))
     scored = sorted(c for c in claims if is_paper_finding(c) and all(v[c] != "" for v in pool))

@@ -290,26 +290,41 @@ def infeasible_tables(records: Sequence[xr.Dataset]):
     (Table, Table)
         The control comparison (no rows: there is no controller to compare)
         and the claims: one row per design, ``<kind> controller certified
-        (LMI search), n = <n>``, holding True or False, the reason as metric.
+        (LMI search), n = <n>``: True with a controller, False only where the
+        record proves that none exists (outcome ``infeasible``), not evaluated
+        (empty) for the undecided outcomes; the reason in the metric.
 
     Examples
     --------
     >>> from piezofgm.studies.synthesis_records import infeasible_record
-    >>> _, claims = infeasible_tables([infeasible_record("robust", 2.0, "the robust LMI is infeasible")])
+    >>> proof = {"omega": 39.3, "value": 1.38}
+    >>> _, claims = infeasible_tables([infeasible_record("robust", 2.0, "Parrott's bound 1.38 at 39.3 rad/s",
+    ...                                                  outcome="infeasible", certificate=proof)])
     >>> [(r["claim"], r["holds"]) for r in claims.rows]
     [('robust controller certified (LMI search), n = 2', False)]
+    >>> _, claims = infeasible_tables([infeasible_record("robust", 2.0, "the solver failed",
+    ...                                                  outcome="solver_failure")])
+    >>> claims.rows[0]["holds"], claims.rows[0]["metric"]
+    ('', 'not evaluated: solver failure (no proof either way): the solver failed')
     """
     from piezofgm.io.names import Synthesis
-    from piezofgm.studies.synthesis_records import is_feasible
+    from piezofgm.studies.synthesis_records import OUTCOME_TEXT, is_feasible
     from piezofgm.studies.tables import CLAIMS_COLUMNS, COMPARISON_COLUMNS, Table
 
     rows = []
     for ds in records:
         kind, ok = ds.attrs.get(Synthesis.KIND_ATTR, "?"), is_feasible(ds)
+        outcome = "verified" if ok else str(ds.attrs.get("outcome", "not_found"))
         reason = "" if ok else str(ds[Synthesis.REASON].values)
+        if ok:
+            metric, holds = "verified controller found", True
+        elif outcome == "infeasible":  # proven: no controller exists for the formulation
+            metric, holds = f"no controller exists (proof): {reason}", False
+        else:  # undecided: a solver failure, a failed verification, or a search without proof
+            metric, holds = f"not evaluated: {OUTCOME_TEXT.get(outcome, outcome)}: {reason}", ""
         rows.append({"claim": f"{kind} controller certified (LMI search), n = {float(ds[Synthesis.N]):g}",
-                     "paper_section": "5, 6", "metric": "verified controller found" if ok else reason,
-                     "value": int(ok), "paper_value": "", "threshold": 1, "holds": ok})
+                     "paper_section": "5, 6", "metric": metric, "value": int(ok), "paper_value": "",
+                     "threshold": 1, "holds": holds})
     comparison = Table([], COMPARISON_COLUMNS, "Controllers compared on the full-order model (none: a design "
                                                "found no verified controller)")
     return comparison, Table(rows, CLAIMS_COLUMNS, "Claims of the paper and their verdicts in this reproduction")

@@ -117,6 +117,9 @@ def results_summary(results: str | os.PathLike = "results") -> str | None:
     table1 = _read_csv(table1_csv) if table1_csv.is_file() else []
     controllers = sorted(p.stem for p in (results / "synthesis").glob("*.nc"))
     text = run_summary(_read_csv(claims_csv), table1, controllers, results=os.fspath(results))
+    counts, outcomes = design_solve_counts(results)
+    if counts:
+        text += "\n" + _solve_line(counts, outcomes)
     warned = _logged_warnings(results / "logs")
     if warned:
         where = ", ".join(f"{where} ({count})" for where, count in sorted(warned.items()))
@@ -139,3 +142,60 @@ def _logged_warnings(logs: Path) -> dict[str, int]:
                 where = line[len("WARNING "):].split(": Python warning ", 1)[0]
                 counts[where] = counts.get(where, 0) + 1
     return counts
+
+
+def design_solve_counts(results: str | os.PathLike) -> tuple[dict[str, int], dict[str, int]]:
+    """The LMI solves of every design of a run, by final status, and the designs by outcome.
+
+    Reads the synthesis artifacts of the run and of its scenarios
+    (``synthesis/*.nc``, ``scenarios/*/synthesis/*.nc``): a controller's counts
+    from its ``synthesis_info`` (``solve_counts.<status>``), a record's from its
+    ``solve_counts`` attribute; a controller's outcome is ``verified``, a
+    record's its ``outcome``.
+
+    Returns
+    -------
+    (dict, dict)
+        Solves by status (``inaccurate_rejected``: inaccurate solutions that
+        failed the residual check, also counted as ``optimal_inaccurate``) and
+        designs by outcome (``unreadable``: a file that is not a NetCDF file).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> design_solve_counts(tempfile.mkdtemp())
+    ({}, {})
+    """
+    import json
+
+    import netCDF4
+
+    results = Path(results)
+    counts: dict[str, int] = {}
+    outcomes: dict[str, int] = {}
+    files = sorted(results.glob("synthesis/*.nc")) + sorted(results.glob("scenarios/*/synthesis/*.nc"))
+    for path in files:
+        try:
+            with netCDF4.Dataset(path) as nc:
+                attrs = {k: nc.getncattr(k) for k in nc.ncattrs()}
+        except OSError:  # not (yet) a NetCDF file: counted, not read
+            outcomes["unreadable"] = outcomes.get("unreadable", 0) + 1
+            continue
+        if "synthesis_info" in attrs:
+            info = json.loads(attrs["synthesis_info"])
+            found = {k.split(".", 1)[1]: int(v) for k, v in info.items() if k.startswith("solve_counts.")}
+            outcome = "verified"
+        else:
+            found = {k: int(v) for k, v in json.loads(attrs.get("solve_counts", "{}")).items()}
+            outcome = str(attrs.get("outcome", "not_found"))
+        outcomes[outcome] = outcomes.get(outcome, 0) + 1
+        for k, v in found.items():
+            counts[k] = counts.get(k, 0) + v
+    return counts, outcomes
+
+
+def _solve_line(counts: Mapping[str, int], outcomes: Mapping[str, int]) -> str:
+    total = sum(v for k, v in counts.items() if k != "inaccurate_rejected")
+    parts = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
+    designs = ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items()))
+    return f"LMI solves: {total} ({parts}); designs by outcome: {designs}"

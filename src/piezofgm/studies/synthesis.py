@@ -217,7 +217,9 @@ def synthesize(kind: str, modal: ModalResult, uncertain: UncertainModel | None, 
         If ``kind`` is unknown or ``robust`` has no uncertain model.
     SynthesisError
         If the synthesis fails or the controller fails a check; the message
-        names the stage, the kind and ``n``.
+        names the stage, the kind and ``n``, and ``outcome`` says what was
+        found (:data:`piezofgm.synthesis.checks.OUTCOMES`: ``infeasible`` with
+        its ``certificate`` only when no controller exists).
 
     Examples
     --------
@@ -240,8 +242,13 @@ def synthesize(kind: str, modal: ModalResult, uncertain: UncertainModel | None, 
     try:
         d = _design(kind, modal_state_space(modal, int(params["modes"])), unc, params)
     except SynthesisError as exc:
-        raise SynthesisError(f"{case}: {exc}") from exc
-    _accept(kind, d, modal, unc, params, case, log)
+        raise SynthesisError(f"{case}: {exc}", outcome=exc.outcome, certificate=exc.certificate,
+                             solve_counts=exc.solve_counts) from exc
+    try:
+        _accept(kind, d, modal, unc, params, case, log)
+    except SynthesisError as exc:  # a controller that fails a check on the beam models
+        raise SynthesisError(str(exc), outcome="not_verified",
+                             solve_counts=d.info.get("solve_counts", {})) from exc
     ds = _dataset(kind, d, float(modal.n), unc, params).assign(
         {Synthesis.FEASIBLE: Synthesis.FEASIBLE.variable((), np.int8(1)),
          Synthesis.REASON: Synthesis.REASON.variable((), "")})

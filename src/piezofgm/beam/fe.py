@@ -39,12 +39,16 @@ along x are polynomials of degree <= 6 (the cubic ``w0`` squared), so the
 4-point Gauss-Legendre rule (exact to degree 7) integrates every term
 exactly.
 
-Boundary conditions: ``clamped-free`` (the end x = 0 held so that the
-whole displacement field vanishes there, see :func:`clamped_dof_names`: all
-four DOFs for TSDT, ``u0, w0, phi`` for FSDT, ``u0, w0, dw0/dx`` for EBT),
-``clamped-clamped`` (both ends held that way), ``simply-supported``
-(pinned-roller: ``w0 = 0`` at both ends, ``u0 = 0`` at x = 0 only, rotations
-free) and ``free-free`` (nothing held).
+Boundary conditions are a support at each end (:data:`BOUNDARY_ENDS`),
+and each support holds the DOFs of :func:`support_dof_names`: ``clamped``
+holds the end so that the whole displacement field vanishes there (see
+:func:`clamped_dof_names`: all four DOFs for TSDT, ``u0, w0, phi`` for FSDT,
+``u0, w0, dw0/dx`` for EBT), ``pinned`` holds ``u0`` and ``w0`` (rotations
+free), ``roller`` holds ``w0`` only, ``free`` holds nothing. So
+``clamped-free`` is the cantilever clamped at x = 0, ``clamped-clamped`` is
+clamped at both ends, ``simply-supported`` is pinned at x = 0 and on a roller
+at x = L (``w0 = 0`` at both ends, ``u0 = 0`` at x = 0 only) and
+``free-free`` holds nothing.
 """
 
 from __future__ import annotations
@@ -59,7 +63,16 @@ from numpy.typing import NDArray
 from piezofgm.beam.materials import SectionProperties
 
 THEORIES = ("tsdt", "fsdt", "ebt")
-BOUNDARIES = ("clamped-free", "clamped-clamped", "simply-supported", "free-free")
+#: The support at each end ``(x = 0, x = L)`` of every boundary condition.
+BOUNDARY_ENDS = {
+    "clamped-free": ("clamped", "free"),
+    "clamped-clamped": ("clamped", "clamped"),
+    "simply-supported": ("pinned", "roller"),
+    "free-free": ("free", "free"),
+}
+BOUNDARIES = tuple(BOUNDARY_ENDS)
+#: The kinds of support of :data:`BOUNDARY_ENDS` (see :func:`support_dof_names`).
+SUPPORTS = ("clamped", "pinned", "roller", "free")
 FIELDS = ("u0", "du0", "w", "dw", "d2w", "phi", "dphi")
 
 #: Gauss-Legendre points on [0, 1] (4 points: exact to degree 7).
@@ -91,6 +104,35 @@ def clamped_dof_names(theory: str) -> tuple[str, ...]:
     _check_theory(theory)
     return {"tsdt": ("u0", "w0", "dw0", "phi"), "fsdt": ("u0", "w0", "phi"),
             "ebt": ("u0", "w0", "dw0")}[theory]
+
+
+def support_dof_names(support: str, theory: str) -> tuple[str, ...]:
+    """Nodal DOFs a support holds at its end.
+
+    Parameters
+    ----------
+    support : str
+        One of :data:`SUPPORTS`: ``clamped`` (:func:`clamped_dof_names`),
+        ``pinned`` (``u0, w0``), ``roller`` (``w0``) or ``free`` (none).
+    theory : str
+        Beam theory (the DOFs of a clamp depend on it).
+
+    Returns
+    -------
+    tuple of str
+        Names of :func:`dof_names` held at that node.
+
+    Examples
+    --------
+    >>> support_dof_names("pinned", "tsdt"), support_dof_names("clamped", "ebt")
+    (('u0', 'w0'), ('u0', 'w0', 'dw0'))
+    """
+    if support not in SUPPORTS:
+        raise ValueError(f"support must be one of {SUPPORTS}, got {support!r}")
+    if support == "clamped":
+        return clamped_dof_names(theory)
+    _check_theory(theory)
+    return {"pinned": ("u0", "w0"), "roller": ("w0",), "free": ()}[support]
 
 
 def field_rows(xi, le: float, theory: str) -> dict[str, NDArray[np.float64]]:
@@ -351,16 +393,9 @@ class BeamModel:
         """Global indices of the DOFs held by ``boundary`` (see module docstring)."""
         if boundary not in BOUNDARIES:
             raise ValueError(f"boundary must be one of {BOUNDARIES}, got {boundary!r}")
-        names = clamped_dof_names(self.theory)
-        last = self.elements
-        if boundary == "clamped-free":
-            held = [self.dof(0, nm) for nm in names]
-        elif boundary == "clamped-clamped":
-            held = [self.dof(0, nm) for nm in names] + [self.dof(last, nm) for nm in names]
-        elif boundary == "simply-supported":
-            held = [self.dof(0, "u0"), self.dof(0, "w0"), self.dof(last, "w0")]
-        else:
-            held = []
+        held = [self.dof(node, nm)
+                for node, support in zip((0, self.elements), BOUNDARY_ENDS[boundary])
+                for nm in support_dof_names(support, self.theory)]
         return np.array(sorted(held), dtype=np.intp)
 
     def free_dofs(self, boundary: str) -> NDArray[np.intp]:

@@ -15,6 +15,41 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Polygon, Rectangle
 from numpy.typing import ArrayLike
 
+from piezofgm.beam.fe import BOUNDARY_ENDS
+
+__all__ = ["SUPPORT_DRAWINGS", "plot_beam_configuration", "plot_frequency_sweep", "plot_mode_shapes",
+           "plot_uncontrolled_responses"]
+
+
+def _clamp(ax, x: float, side: int, L: float, ztop: float) -> None:
+    """A hatched wall at the end ``x`` (``side`` +1: the beam lies at larger x)."""
+    dx = 0.02 * L
+    ax.add_patch(Rectangle((x - (dx if side > 0 else 0), -1.6 * ztop), dx, 3.2 * ztop,
+                           facecolor="none", edgecolor="k", hatch="////", lw=0.8))
+
+
+def _pin(ax, x: float, side: int, L: float, ztop: float, roller: bool = False) -> None:
+    """A triangle under the end ``x``: filled (pinned) or open on a line (roller)."""
+    s, span = 0.025 * L, 2 * ztop
+    ax.add_patch(Polygon([[x, -ztop], [x - s / 2, -ztop - 0.9 * span],
+                          [x + s / 2, -ztop - 0.9 * span]], closed=True,
+                         facecolor="white" if roller else "0.5", edgecolor="k"))
+    if roller:
+        ax.plot([x - s / 2, x + s / 2], [-ztop - 1.05 * span] * 2, "k-", lw=1.0)
+
+
+def _roller(ax, x: float, side: int, L: float, ztop: float) -> None:
+    _pin(ax, x, side, L, ztop, roller=True)
+
+
+def _free(ax, x: float, side: int, L: float, ztop: float) -> None:
+    """A free end: nothing to draw."""
+
+
+#: How Fig. 1 draws each kind of support of :data:`piezofgm.beam.fe.SUPPORTS`:
+#: ``f(ax, x, side, L, ztop)`` (a new kind needs an entry here).
+SUPPORT_DRAWINGS = {"clamped": _clamp, "pinned": _pin, "roller": _roller, "free": _free}
+
 
 def plot_beam_configuration(length: float, width: float, thickness: float,
                             piezo_thickness: float, boundary: str, disturbance_x: float,
@@ -31,7 +66,8 @@ def plot_beam_configuration(length: float, width: float, thickness: float,
     piezo_thickness : float
         Thickness of each piezo layer, m (0: no layers drawn).
     boundary : str
-        ``clamped-free``, ``clamped-clamped`` or ``simply-supported``.
+        A boundary condition of :data:`piezofgm.beam.fe.BOUNDARY_ENDS`; each
+        end's support is drawn by :data:`SUPPORT_DRAWINGS`.
     disturbance_x, output_x : float
         Positions of the disturbance force and of the output, m.
     """
@@ -51,25 +87,11 @@ def plot_beam_configuration(length: float, width: float, thickness: float,
              label="piezo sensor (bottom)")
     ztop = (h / 2 + tp) * vscale
     span = 2 * ztop
-    # supports
-    def clamp(x, side):
-        dx = 0.02 * L * side
-        ax.add_patch(Rectangle((x - (dx if side > 0 else 0), -1.6 * ztop), abs(dx), 3.2 * ztop,
-                               facecolor="none", edgecolor="k", hatch="////", lw=0.8))
-    def pin(x, roller=False):
-        s = 0.025 * L
-        ax.add_patch(Polygon([[x, -ztop], [x - s / 2, -ztop - 0.9 * span],
-                              [x + s / 2, -ztop - 0.9 * span]], closed=True,
-                             facecolor="white" if roller else "0.5", edgecolor="k"))
-        if roller:
-            ax.plot([x - s / 2, x + s / 2], [-ztop - 1.05 * span] * 2, "k-", lw=1.0)
-    if boundary in ("clamped-free", "clamped-clamped"):
-        clamp(0.0, 1)
-    if boundary == "clamped-clamped":
-        clamp(L, -1)
-    if boundary == "simply-supported":
-        pin(0.0)
-        pin(L, roller=True)
+    # supports: one drawing per kind of support of each end (beam.fe.BOUNDARY_ENDS)
+    if boundary not in BOUNDARY_ENDS:
+        raise ValueError(f"boundary must be one of {tuple(BOUNDARY_ENDS)}, got {boundary!r}")
+    for x, side, support in zip((0.0, L), (1, -1), BOUNDARY_ENDS[boundary]):
+        SUPPORT_DRAWINGS[support](ax, x, side, L, ztop)
     ax.annotate("f(t)", xy=(disturbance_x, ztop), xytext=(disturbance_x, ztop + 1.6 * span),
                 arrowprops={"arrowstyle": "->", "lw": 1.5}, ha="center")
     ax.plot([output_x], [0.0], "k*", ms=10, label=f"output y at x = {output_x:g} m")

@@ -14,6 +14,11 @@ import copy
 from dataclasses import dataclass
 from typing import Any
 
+from piezofgm.config import schema
+
+#: The boundary conditions the schema offers (a new one changes the expected message by itself).
+BOUNDARY_ENUM = schema()["properties"]["beam"]["properties"]["boundary"]["enum"]
+
 
 @dataclass(frozen=True)
 class BadConfig:
@@ -48,7 +53,7 @@ BAD_CONFIGS = [
     BadConfig("elements-fraction", ("beam", "elements"), 8.5, path="beam.elements",
               pattern=r"must be an integer, got 8\.5"),
     BadConfig("unknown-boundary", ("beam", "boundary"), "free", path="beam.boundary",
-              pattern=r"must be one of clamped-free, clamped-clamped, simply-supported; got 'free'"),
+              pattern=rf"must be one of {', '.join(BOUNDARY_ENUM)}; got 'free'"),
     BadConfig("unknown-theory", ("beam", "theory"), "timoshenko", path="beam.theory",
               pattern=r"must be one of tsdt, fsdt, ebt"),
     BadConfig("misspelt-key", ("beam", "thicknes"), 0.4, path="beam.thicknes",
@@ -120,12 +125,30 @@ BAD_CONFIGS = [
               pattern=r"must be < sweep\.n_max", pipeline=True),
     BadConfig("no-piezo-with-control", ("piezo", "enabled"), False, path="piezo.enabled",
               pattern=r"must be true: the control stages", pipeline=True),
+    # loads, output and layers where the beam cannot move (x/L = 0 is the clamp of the
+    # cantilever; a clamped-clamped or simply-supported beam holds w at both ends)
+    BadConfig("clamped-clamped-with-tip-loads", ("beam", "boundary"), "clamped-clamped",
+              path="loads.disturbance_position",
+              pattern=r"= 1 is the end x = L, where the clamp of beam\.boundary = clamped-clamped holds the "
+                      r"deflection.*0 < x/L < 1", pipeline=True),
+    BadConfig("simply-supported-with-tip-loads", ("beam", "boundary"), "simply-supported",
+              path="loads.disturbance_position",
+              pattern=r"= 1 is the end x = L, where the roller of beam\.boundary = simply-supported", pipeline=True),
+    BadConfig("output-at-the-clamp", ("loads", "output_position"), 0.0, path="loads.output_position",
+              pattern=r"= 0 is the end x = 0, where the clamp of beam\.boundary = clamped-free holds the "
+                      r"deflection, so the output y is 0.*0 < x/L <= 1$", pipeline=True),
+    BadConfig("disturbance-at-the-clamp", ("loads", "disturbance_position"), 0.0,
+              path="loads.disturbance_position", pattern=r"the force does no work", pipeline=True),
+    BadConfig("no-piezoelectric-coupling", ("piezo", "e31"), 0.0, path="piezo.e31",
+              pattern=r"is 0: the actuator and the sensor have zero gain on every mode", pipeline=True),
     BadConfig("same-n-twice-to-six-digits", ("table1", "n_values"), [0.0, 0.5, 0.5000000001],
               path="table1.n_values", pattern=r"same n to 6 significant digits \(0\.5\)", pipeline=True),
 ]
 
 # The cases the workflow test runs through Snakemake (one process each): every
-# kind of problem, 19 configurations. The library test runs all of them.
+# kind of problem, 21 configurations (every boundary the schema offers but the paper's
+# clamped-free, which the other workflow tests run, with the default loads).
+# The library test runs all of them.
 WORKFLOW_CASES = [
     c
     for c in BAD_CONFIGS
@@ -150,5 +173,7 @@ WORKFLOW_CASES = [
         "no-piezo-with-control",
         "nan-length",
         "shear-correction-above-one",
+        "clamped-clamped-with-tip-loads",
+        "simply-supported-with-tip-loads",
     }
 ]

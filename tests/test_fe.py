@@ -23,6 +23,7 @@ from scipy.optimize import brentq
 from piezofgm.beam import fe
 from piezofgm.beam.materials import Constituent, fgm_section, layer_section
 from piezofgm.beam.modal import solve_modes
+from piezofgm.config import schema
 
 ALU = Constituent(E=70.0e9, rho=2700.0, nu=0.3)
 TOP = Constituent(E=151.0e9, rho=3000.0, nu=0.3)
@@ -266,15 +267,18 @@ def test_fgm_ebt_frequency_ratios_follow_neutral_axis_stiffness(n):
     np.testing.assert_allclose(wn[:3] / w0[:3], expected, rtol=1e-3)
 
 
+@pytest.mark.parametrize("boundary", schema()["properties"]["beam"]["properties"]["boundary"]["enum"])
 @pytest.mark.parametrize("theory", ["tsdt", "ebt"])
-def test_mesh_convergence_is_monotone(theory):
+def test_mesh_convergence_is_monotone(theory, boundary):
     # conforming elements + consistent mass on nested meshes: Rayleigh-Ritz upper
-    # bounds that decrease monotonically with refinement; the increments shrink
+    # bounds that decrease monotonically with refinement (for any kinematic
+    # supports: each boundary the configuration offers); the increments shrink
     h = 0.4
     s = fgm_section(TOP, BOTTOM, 2.0, h, 0.8, "plane_stress")
     s = s + layer_section(PZT, h / 2, h / 2 + 0.01, 0.8) + layer_section(PZT, -h / 2 - 0.01, -h / 2, 0.8)
-    meshes = [2, 4, 8, 16, 32, 64]
-    f = np.array([frequencies(s, 20.0, ne, theory, h)[0][:3] for ne in meshes])
+    # two elements leave a beam held at both ends one free node: too few modes to follow
+    meshes = [2, 4, 8, 16, 32, 64] if boundary == "clamped-free" else [4, 8, 16, 32, 64]
+    f = np.array([frequencies(s, 20.0, ne, theory, h, boundary)[0][:3] for ne in meshes])
     d = np.diff(f, axis=0)
     assert np.all(d < 0), f
     assert np.all(np.abs(d[1:]) < np.abs(d[:-1])), f

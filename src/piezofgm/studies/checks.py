@@ -19,13 +19,22 @@ from __future__ import annotations
 
 from typing import Iterable, Mapping
 
-from piezofgm.config import nstr, raise_problems, validate_config
+import numpy as np
 
-__all__ = ["check_pipeline_config", "pipeline_problems", "flexural_mode_count"]
+from piezofgm.beam.fe import BOUNDARY_ENDS, support_dof_names
+from piezofgm.config import merge_config, nstr, raise_problems, schema, validate_config
+
+__all__ = ["check_pipeline_config", "pipeline_problems", "flexural_mode_count", "HELD_TRANSVERSE",
+           "held_positions", "layers_move_no_mode"]
 
 Problems = list[tuple[str, str]]
 
-_CONSTRAINED_W_DOFS = {"clamped-free": 2, "clamped-clamped": 4, "simply-supported": 2}
+#: Transverse unknowns (``w0``, ``dw0/dx``) of its node that each kind of support
+#: (:data:`piezofgm.beam.fe.SUPPORTS`) takes from the flexural modes.
+HELD_TRANSVERSE = {"clamped": 2, "pinned": 1, "roller": 1, "free": 0}
+
+#: How a message names the support of an end.
+_SUPPORT_WORDS = {"clamped": "the clamp", "pinned": "the pin", "roller": "the roller", "free": "a free end"}
 
 
 def flexural_mode_count(elements: int, boundary: str) -> int:
@@ -40,19 +49,89 @@ def flexural_mode_count(elements: int, boundary: str) -> int:
     elements : int
         Number of beam elements.
     boundary : str
-        ``"clamped-free"``, ``"clamped-clamped"`` or ``"simply-supported"``.
+        A boundary condition of :data:`piezofgm.beam.fe.BOUNDARY_ENDS`.
 
     Returns
     -------
     int
-        ``2 (elements + 1)`` minus the fixed transverse unknowns.
+        ``2 (elements + 1)`` minus the transverse unknowns the two supports
+        fix (:data:`HELD_TRANSVERSE`).
 
     Examples
     --------
     >>> flexural_mode_count(8, "clamped-free"), flexural_mode_count(8, "clamped-clamped")
     (16, 14)
     """
-    return 2 * (int(elements) + 1) - _CONSTRAINED_W_DOFS[boundary]
+    return 2 * (int(elements) + 1) - sum(HELD_TRANSVERSE[s] for s in BOUNDARY_ENDS[boundary])
+
+
+def held_positions(boundary: str) -> dict[float, str]:
+    """Positions x/L where the supports of ``boundary`` hold the deflection ``w0``.
+
+    Parameters
+    ----------
+    boundary : str
+        A boundary condition of :data:`piezofgm.beam.fe.BOUNDARY_ENDS`.
+
+    Returns
+    -------
+    dict
+        ``x/L -> kind of support`` for each end whose support holds ``w0``
+        (:func:`piezofgm.beam.fe.support_dof_names`; the deflection is
+        exactly 0 there in every mode, whatever the theory).
+
+    Examples
+    --------
+    >>> held_positions("clamped-free"), held_positions("simply-supported")
+    ({0.0: 'clamped'}, {0.0: 'pinned', 1.0: 'roller'})
+    """
+    return {x: s for x, s in zip((0.0, 1.0), BOUNDARY_ENDS[boundary])
+            if "w0" in support_dof_names(s, "ebt")}
+
+
+def layers_move_no_mode(config: Mapping) -> bool:
+    """Whether the supports hold every DOF the full-length piezo layers act on.
+
+    The actuator's load and the sensor's charge are the layer's strain
+    integral ``int_0^L (e0 + <z> k1 + <z^3> k3) dx``, which depends only on
+    ``u0``, ``phi`` and ``dw0/dx`` at the two ends (the strains are
+    derivatives). If the supports hold all of them (``clamped-clamped``),
+    that integral vanishes on every admissible displacement: the actuator
+    and the sensor have zero gain on every mode. The finite-element vectors
+    themselves are tested, on one element (the integral is exact and
+    independent of the mesh), at ``control.n_reference``.
+
+    Parameters
+    ----------
+    config : mapping
+        A complete configuration that passed the schema, with piezo layers
+        (``piezo.e31`` != 0).
+
+    Returns
+    -------
+    bool
+        True if the actuator and sensor vectors vanish on the free DOFs
+        (to 1e-9 of their size).
+
+    Examples
+    --------
+    >>> from piezofgm.config import resolve_config
+    >>> layers_move_no_mode(resolve_config({"beam": {"boundary": "clamped-clamped"}}))
+    True
+    >>> layers_move_no_mode(resolve_config({"beam": {"boundary": "simply-supported"}}))
+    False
+    """
+    from piezofgm.beam.case import BeamCase
+    from piezofgm.beam.piezo import actuator_load_vector, sensor_output_vector
+
+    case = BeamCase.from_config(merge_config(config, {"beam": {"elements": 1}}))
+    model, _ = case.model(float(config["control"]["n_reference"]), True)
+    free = model.free_dofs(case.boundary)
+    for vector in (actuator_load_vector, sensor_output_vector):
+        g = vector(model, case.piezo, case.thickness, case.width)
+        if np.linalg.norm(g[free]) > 1e-9 * np.linalg.norm(g):
+            return False
+    return True
 
 
 def _names(values: Iterable[float]) -> str:
@@ -120,6 +199,40 @@ def _mode_counts(config: Mapping) -> Problems:
     return out
 
 
+def _supports_and_gains(config: Mapping) -> Problems:
+    """Loads and output where the beam can move; actuator and sensor that reach the modes."""
+    boundary = config["beam"]["boundary"]
+    held = held_positions(boundary)
+    out = []
+    lo = "<" if 0.0 in held else "<="
+    hi = "<" if 1.0 in held else "<="
+    for key, what in (("disturbance_position", "the force does no work (the disturbance gain b_force is "
+                                               "0 on every mode)"),
+                      ("output_position", "the output y is 0 whatever the beam does (c_output is 0 on "
+                                          "every mode)")):
+        x = float(config["loads"][key])
+        if x in held:
+            end = "x = 0" if x == 0.0 else "x = L"
+            out.append((f"loads.{key}", f"= {x:g} is the end {end}, where {_SUPPORT_WORDS[held[x]]} of "
+                                        f"beam.boundary = {boundary} holds the deflection, so {what}; "
+                                        f"put it where the beam moves, 0 {lo} x/L {hi} 1"))
+    pz = config["piezo"]
+    if not pz["enabled"]:
+        return out
+    if pz["e31"] == 0:
+        out.append(("piezo.e31", "is 0: the actuator and the sensor have zero gain on every mode "
+                                 "(the control stages need e31 != 0)"))
+    elif layers_move_no_mode(config):
+        offered = schema()["properties"]["beam"]["properties"]["boundary"]["enum"]
+        usable = [b for b in offered if b != boundary
+                  and not layers_move_no_mode(merge_config(config, {"beam": {"boundary": b}}))]
+        out.append(("beam.boundary", f"= {boundary} holds every DOF the full-length piezo layers act on "
+                                     "(u0, phi and dw0/dx at both ends): the actuator and the sensor have "
+                                     "zero gain on every mode, so the control stages (control.n_values) "
+                                     f"cannot act on the beam; use {' or '.join(usable)}"))
+    return out
+
+
 def _ranges_and_stages(config: Mapping) -> Problems:
     """Grids whose ends are reversed, undamped controlled modes, control without layers."""
     out = []
@@ -170,7 +283,8 @@ def pipeline_problems(config: Mapping) -> Problems:
     >>> pipeline_problems(resolve_config({"piezo": {"enabled": False}}))[0][0]
     'piezo.enabled'
     """
-    return _repeated_n(config) + _nested_n(config) + _mode_counts(config) + _ranges_and_stages(config)
+    return (_repeated_n(config) + _nested_n(config) + _mode_counts(config) + _supports_and_gains(config)
+            + _ranges_and_stages(config))
 
 
 def check_pipeline_config(config: Mapping) -> dict:

@@ -11,6 +11,14 @@ stabilise the full-order model, at every vertex of the kept modes' parameter
 box too, and its scaled small-gain norm must certify the robust-performance
 level. A failed check raises :class:`~piezofgm.synthesis.SynthesisError`
 naming the stage and the case.
+
+Before any design, a reduced model whose performance channel (force f ->
+deflection y) or control channel (actuator V -> sensor v_s) is identically
+zero on the kept modes is refused with a ValueError naming the stage and the
+case (:func:`zero_channels`): an H-infinity level of such a plant (gamma 0,
+or a controller that cannot act) means nothing, and it is not a finding to
+record either. A reported gamma that is not a positive finite number is a
+failed synthesis.
 """
 
 from __future__ import annotations
@@ -41,7 +49,7 @@ from piezofgm.studies.synthesis_records import KINDS, infeasible_record, is_feas
 from piezofgm.synthesis import SynthesisError, hinfsyn_lmi, robust_hinfsyn_lmi
 from piezofgm.synthesis.verification import full_model_vertex_abscissa, scaled_small_gain_norm
 
-__all__ = ["KINDS", "synthesize", "infeasible_record", "is_feasible"]
+__all__ = ["KINDS", "LOOP_GAIN_FLOOR", "ZERO_GAIN", "synthesize", "infeasible_record", "is_feasible", "zero_channels"]
 
 
 _LOG = logging.getLogger("piezofgm.stage")
@@ -73,6 +81,63 @@ def _scalars(d: Mapping, prefix: str = "") -> dict[str, float]:
             out[key] = int(bool(v))
         elif isinstance(v, (int, float, np.integer, np.floating)) and np.isfinite(float(v)):
             out[key] = float(v)
+    return out
+
+
+#: The force or output gain of a mode counts as zero at or below this fraction of the mode's
+#: largest deflection (see :func:`zero_channels`).
+ZERO_GAIN = 1e-9
+#: The control channel counts as zero if no kept mode gives more than this static sensor voltage
+#: per actuator volt, ``|b_actuator c_sensor| / omega^2`` (V/V; the paper case's first mode at n = 2: 9e-6).
+LOOP_GAIN_FLOOR = 1e-12
+
+
+def zero_channels(modal: ModalResult, modes: int) -> list[str]:
+    """The channels of the reduced model that are identically zero on its kept modes.
+
+    Both tests are dimensionless. The force and output gains of a mode are
+    its deflection at the load and at the output point (mass-normalised
+    shapes), compared with the mode's largest deflection along the beam
+    (:data:`ZERO_GAIN`); the control channel of a mode is its static
+    sensor voltage per actuator volt, ``|b_actuator c_sensor| / omega^2``,
+    compared with :data:`LOOP_GAIN_FLOOR`. (The cross-key rules of
+    :mod:`piezofgm.studies.checks` refuse the configurations that give
+    these, before any job: a load or output at a held end, layers on a beam
+    that holds every DOF they act on.)
+
+    Parameters
+    ----------
+    modal : ModalResult
+        Modal data of the full-order model.
+    modes : int
+        Kept modes of the reduced model (the first ``modes``).
+
+    Returns
+    -------
+    list of str
+        A description of each zero channel: the performance channel (no
+        kept mode has both a force and an output gain) and the control
+        channel (no kept mode links actuator and sensor); empty if both
+        carry signal.
+
+    Examples
+    --------
+    >>> import piezofgm
+    >>> modal = piezofgm.modal_analysis({"loads": {"output_position": 0.0}}, 2.0)
+    >>> zero_channels(modal, 2)
+    ['performance channel f -> y (disturbance at x = 20 m, output at x = 0 m)']
+    """
+    k = int(modes)
+    scale = np.abs(modal.mode_shapes[:k]).max(axis=1)
+    moved = (np.abs(modal.b_force[:k]) > ZERO_GAIN * scale) & (np.abs(modal.c_output[:k]) > ZERO_GAIN * scale)
+    out = []
+    if not moved.any():
+        out.append(f"performance channel f -> y (disturbance at x = {modal.info['disturbance_x_m']:g} m, "
+                   f"output at x = {modal.info['output_x_m']:g} m)")
+    loop = np.abs(modal.b_actuator[:k] * modal.c_sensor[:k]) / modal.omega[:k] ** 2
+    if not (loop > LOOP_GAIN_FLOOR).any():
+        out.append(f"control channel V -> v_s (static gain of the {k} kept modes at most "
+                   f"{loop.max():.3g} V/V)")
     return out
 
 
@@ -214,7 +279,9 @@ def synthesize(kind: str, modal: ModalResult, uncertain: UncertainModel | None, 
     Raises
     ------
     ValueError
-        If ``kind`` is unknown or ``robust`` has no uncertain model.
+        If ``kind`` is unknown, ``robust`` has no uncertain model, or a
+        channel of the reduced model is identically zero
+        (:func:`zero_channels`; the message names the stage and the case).
     SynthesisError
         If the synthesis fails or the controller fails a check; the message
         names the stage, the kind and ``n``.
@@ -237,10 +304,19 @@ def synthesize(kind: str, modal: ModalResult, uncertain: UncertainModel | None, 
     log = _LOG if log is None else log
     case = f"stage synthesis, kind {kind}, n = {modal.n:g}"
     unc = uncertain if kind == "robust" else None
+    zero = zero_channels(modal, int(params["modes"]))
+    if zero:
+        raise ValueError(f"{case}: the reduced model's {' and '.join(zero)} "
+                         f"{'are' if len(zero) > 1 else 'is'} identically zero: "
+                         "no H-infinity level of this plant means anything; check loads.*_position, "
+                         "beam.boundary and piezo (piezofgm check-config)")
     try:
         d = _design(kind, modal_state_space(modal, int(params["modes"])), unc, params)
     except SynthesisError as exc:
         raise SynthesisError(f"{case}: {exc}") from exc
+    if not (np.isfinite(d.gamma) and d.gamma > 0):
+        raise SynthesisError(f"{case}: the synthesis reported gamma = {d.gamma!r}, not a positive finite "
+                             "level")
     _accept(kind, d, modal, unc, params, case, log)
     ds = _dataset(kind, d, float(modal.n), unc, params).assign(
         {Synthesis.FEASIBLE: Synthesis.FEASIBLE.variable((), np.int8(1)),

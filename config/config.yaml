@@ -134,6 +134,8 @@ figures:
 
 # The default study (config/README.md, "Scenarios"): readings of what the paper
 # leaves unsaid, each built under results/scenarios/<name>/ by the same rules.
+study:
+  scenarios: all              # all | none (the paper case alone) | [names]: scenario or grid names (an overlay's small run)
 scenario_defaults:            # under every scenario's own overrides (not the paper case)
   control: {n_values: [2.0], on_infeasible: record}  # control.n_reference only; no controller is a finding
   montecarlo: {samples: 200, material_samples: 40}  # a fifth of the paper case's (the 5-minute budget of the study)

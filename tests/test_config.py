@@ -72,6 +72,8 @@ def _walk(node, path=""):
 
 # The scenario sections: optional, and maps of names (open by design), with a default.
 SCENARIO_SECTIONS = {"scenarios", "scenario_grids", "scenario_defaults"}
+# Optional too, but a closed section of keys: which scenarios a run builds.
+OPTIONAL_SECTIONS = SCENARIO_SECTIONS | {"study"}
 
 
 def test_every_key_has_type_description_and_objects_are_closed():
@@ -83,7 +85,7 @@ def test_every_key_has_type_description_and_objects_are_closed():
             assert "default" in node, f"{path} has no default"
         elif node["type"] == "object":
             assert node.get("additionalProperties") is False, path
-            optional = SCENARIO_SECTIONS if not path else set()
+            optional = OPTIONAL_SECTIONS if not path else set()
             assert set(node.get("required", [])) == set(node["properties"]) - optional, path
         else:
             assert "default" in node, f"{path} has no default"

@@ -186,3 +186,69 @@ def test_compare_lqr_records_the_matched_impulse_of_the_smaller_weight():
     assert float(plain["impulse"]) == 2.0 and str(plain["impulse_matched_to"].values) == ""
     assert float(ds["peak_V"].sel(controller_all="lqr_R1")) == pytest.approx(
         float(plain["peak_V"].sel(controller_all="lqr_R1")) * x / 2.0, rel=1e-6)
+
+
+# -- study.scenarios: a small run from an overlay ---------------------------------
+
+
+def _overlay(*texts: str) -> dict:
+    """config/config.yaml with overlays merged on it, as Snakemake merges --configfile files."""
+    from piezofgm.config import merge_config
+
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    for text in texts:
+        cfg = merge_config(cfg, yaml.safe_load(text))
+    return check_pipeline_config(cfg)
+
+
+def test_an_overlay_turns_the_study_off():
+    cfg = _overlay("study: {scenarios: none}\n")
+    assert list(expand_scenarios(cfg)) == ["paper"]
+    assert scenario_configs(cfg) == {}
+    # the default is every scenario: 12 + 2 + 2 grid points and impulse_344V
+    assert len(scenario_configs(_overlay("study: {scenarios: all}\n"))) == 17
+
+
+def test_an_overlay_selects_scenarios_and_whole_grids_in_the_study_order():
+    cfg = _overlay("study:\n  scenarios: [impulse_344V, error_bound]\n")
+    assert list(scenario_configs(cfg)) == ["impulse_344V", "error_bound_reduction.error_bound.kind=paper",
+                                           "error_bound_reduction.error_bound.kind=static_corrected"]
+    cfg = _overlay("study:\n  scenarios: [rayleigh_control.effort_weight=3e-08]\n")
+    assert list(scenario_configs(cfg)) == ["rayleigh_control.effort_weight=3e-08"]
+
+
+@pytest.mark.parametrize("text, path, words", [
+    ("study: {scenarios: [impulse_344V, unifrom]}\n", "study.scenarios[1]",
+     r"names no scenario or grid: 'unifrom'; scenarios: impulse_344V, uniform_damping.*grids: error_bound, "
+     r"rayleigh, uniform$"),
+    ("study: {scenarios: some}\n", "study.scenarios", r"must be all, none or a list of scenario or grid names"),
+    ("study: {scenarios: []}\n", "study.scenarios", r"must have at least 1 item"),
+    ("study: {scenarios: [1]}\n", "study.scenarios[0]", r"must be a string"),
+    ("study: {scenario: none}\n", "study.scenario", r"is not a known key \(did you mean 'scenarios'\?\)"),
+])
+def test_a_bad_selection_is_refused_naming_the_key(text, path, words):
+    with pytest.raises(ConfigError) as err:
+        _overlay(text)
+    assert err.value.problems[0].startswith(path + " "), err.value.problems[0]
+    assert re.search(words, err.value.problems[0]), err.value.problems[0]
+
+
+def test_a_scenario_cannot_set_the_selection():
+    cfg = _config(scenarios={"x": {"study": {"scenarios": "none"}}})
+    with pytest.raises(ConfigError, match=r"^scenario 'x': study cannot be set inside a scenario"):
+        scenario_configs(cfg)
+
+
+def test_the_tiny_configuration_works_as_an_overlay():
+    # As a --configfile overlay: the paper case's sizes of the file, and its two scenarios
+    # alone; their Monte Carlo sizes are config.yaml's scenario_defaults (200, 40), which an
+    # overlay merges into rather than replaces.
+    cfg = _overlay((ROOT / "tests" / "pipeline" / "tiny_config.yaml").read_text())
+    assert cfg["modal"]["n_values"] == [0.0, 2.0] and cfg["montecarlo"]["samples"] == 20
+    configs = scenario_configs(cfg)
+    assert list(configs) == ["uniform_low", "same"]
+    for c in configs.values():
+        assert c["control"]["n_values"] == [2.0]
+        assert (c["montecarlo"]["samples"], c["montecarlo"]["material_samples"]) == (200, 40)
+        assert c["simulation"]["t_end"] == 20.0
+    assert configs["uniform_low"]["damping"] == {**cfg["damping"], "method": "uniform", "ratio": 0.005}

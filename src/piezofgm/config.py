@@ -469,10 +469,12 @@ def describe_keys() -> list[dict[str, str]]:
                 walk(v, f"{path}.{k}" if path else k)
             return
         kind = node.get("type", "")
+        if isinstance(kind, list):
+            kind = " or ".join(kind)
         allowed = _constraint_text(node)
-        if kind == "array" and "items" in node:
+        if "array" in kind.split(" or ") and "items" in node:
             item = _resolve_ref(node["items"], root)
-            kind = f"list of {item.get('type', '')}"
+            kind = kind.replace("array", f"list of {item.get('type', '')}")
             inner = _constraint_text(item)
             allowed = ", ".join(p for p in (allowed, f"each {inner}" if inner else "") if p)
         rows.append(

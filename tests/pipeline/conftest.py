@@ -47,11 +47,14 @@ SCENARIO_SECTIONS = ("scenarios", "scenario_grids", "scenario_defaults")
 
 def tiny_config() -> dict:
     """The paper case merged with tiny_config.yaml, whose scenario sections replace
-    the default study's (a merge would keep its grids)."""
+    the default study's (a merge would keep config.yaml's scenario_defaults), every
+    scenario selected, so that a test can add scenarios; the file used as a
+    --configfile overlay builds the same two scenarios (tests/test_scenarios.py)."""
     tiny = yaml.safe_load(TINY.read_text())
     config = merge(paper_config(), tiny)
     for key in SCENARIO_SECTIONS:
         config[key] = tiny.get(key, {})
+    config["study"] = {"scenarios": "all"}
     return config
 
 

@@ -1,6 +1,10 @@
-# The tiny case of the workflow tests: merged onto config/config.yaml. The
-# smallest sets of n the consistency checks allow, few samples, short
-# horizons and coarse grids, so that a full run takes seconds.
+# The tiny case of the workflow tests, and an overlay for a small run of your own:
+#   snakemake --cores 2 --configfile tests/pipeline/tiny_config.yaml
+# (merged onto config/config.yaml as every overlay is; `piezofgm check-config
+# config/config.yaml tests/pipeline/tiny_config.yaml` prints what it builds).
+# The smallest sets of n the consistency checks allow, few samples, short
+# horizons and coarse grids: the paper case and two tiny scenarios, about
+# 45 jobs and a few minutes on 2 cores.
 modal:
   n_values: [0.0, 2.0]
   shape_points: 41
@@ -29,12 +33,16 @@ figures:
   fig4_n: [2.0]
   fig8_n: [2.0]
   fig10_n: [2.0]
-# Two tiny scenarios (they replace the default study's sections, see conftest.tiny_config):
-# uniform_low reads the damping (uniform 0.5 %) and the effort weight (1e-8) otherwise; same overrides
-# keys with the values they already have (its artifacts equal the paper case's in data).
+# Two tiny scenarios: uniform_low reads the damping (uniform 0.5 %) and the effort weight (1e-8)
+# otherwise; same overrides keys with the values they already have (its artifacts equal the paper
+# case's in data). study.scenarios selects them alone: as an overlay, the default study's grids
+# stay in the merged configuration but are not built, and the two scenarios keep config.yaml's
+# scenario_defaults.montecarlo (200 samples, 40 material samples); the workflow tests replace the
+# scenario sections instead (tests/pipeline/conftest.py), so their scenarios inherit the sizes above.
+study:
+  scenarios: [uniform_low, same]
 scenario_defaults:
   control: {n_values: [2.0], on_infeasible: record}
-scenario_grids: {}
 scenarios:
   uniform_low:
     damping: {method: uniform, ratio: 0.005}   # at 0.2 % the robust LMI is infeasible (no controller)

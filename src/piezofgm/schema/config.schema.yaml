@@ -18,7 +18,7 @@ type: object
 additionalProperties: false
 required: [beam, piezo, damping, loads, modal, table1, sweep, simulation, reduction,
            control, montecarlo, lqr, figures]
-# scenarios, scenario_grids and scenario_defaults (at the end) are optional.
+# study, scenarios, scenario_grids and scenario_defaults (at the end) are optional.
 
 $defs:
   n_index:
@@ -697,6 +697,25 @@ properties:
         minLength: 1
         description: Matplotlib style name applied to every figure.
         default: default
+
+  study:
+    type: object
+    description: >-
+      Which scenarios of the study a run builds besides the paper case (an overlay's way to a
+      small run: study: {scenarios: none}).
+    additionalProperties: false
+    required: [scenarios]
+    properties:
+      scenarios:
+        type: [string, array]
+        minItems: 1
+        uniqueItems: true
+        items: {type: string, minLength: 1}
+        description: >-
+          all: every scenario of scenarios and scenario_grids; none: the paper case alone; or a
+          list of names, each a scenario's name or a grid's name (all the points of that grid).
+          An unknown name is refused, naming the known ones.
+        default: all
 
   scenarios:
     type: object

@@ -25,7 +25,7 @@ from piezofgm.beam.fe import BOUNDARY_ENDS, support_dof_names
 from piezofgm.config import merge_config, nstr, raise_problems, schema, validate_config
 
 __all__ = ["check_pipeline_config", "pipeline_problems", "flexural_mode_count", "HELD_TRANSVERSE",
-           "held_positions", "layers_move_no_mode"]
+           "held_positions", "layers_move_no_mode", "run_plan"]
 
 Problems = list[tuple[str, str]]
 
@@ -328,3 +328,52 @@ def check_pipeline_config(config: Mapping) -> dict:
     raise_problems(pipeline_problems(valid))
     scenario_configs(valid)
     return valid
+
+
+def _sizes(cfg: Mapping) -> str:
+    mc = cfg["montecarlo"]
+    return (f"controllers at n = {_names(cfg['control']['n_values'])}, Monte Carlo {mc['samples']} samples "
+            f"and {mc['material_samples']} material samples per n")
+
+
+def run_plan(config: Mapping) -> str:
+    """What a run of the workflow with a checked configuration builds, in a few lines.
+
+    Parameters
+    ----------
+    config : mapping
+        A configuration that passed :func:`check_pipeline_config`.
+
+    Returns
+    -------
+    str
+        The paper case's n values (modal artifacts, Table 1, controllers)
+        and Monte Carlo sizes, and the scenarios ``study.scenarios`` selects
+        (how many of how many, with their sizes), as ``piezofgm
+        check-config`` prints them.
+
+    Examples
+    --------
+    >>> from piezofgm.config import merge_config, resolve_config
+    >>> cfg = merge_config(resolve_config(), {"study": {"scenarios": "none"}})
+    >>> print(run_plan(cfg))
+    the run builds:
+      paper case: modal artifacts at n = [0, 0.5, 2, 3, 5, 50, 300, 10000], Table 1 at n = [0, 0.5, 5, 50, 10000], controllers at n = [2, 3, 5, 50, 300], Monte Carlo 1000 samples and 200 material samples per n
+      scenarios: 0 of 17 (study.scenarios: none)
+    """
+    from piezofgm.studies.scenarios import expand_scenarios, scenario_configs
+
+    chosen = (config.get("study") or {}).get("scenarios", "all")
+    every = len(expand_scenarios(merge_config(config, {"study": {"scenarios": "all"}}))) - 1
+    configs = scenario_configs(config)
+    lines = ["the run builds:",
+             f"  paper case: modal artifacts at n = {_names(config['modal']['n_values'])}, Table 1 at "
+             f"n = {_names(config['table1']['n_values'])}, {_sizes(config)}",
+             f"  scenarios: {len(configs)} of {every} (study.scenarios: "
+             f"{chosen if isinstance(chosen, str) else ', '.join(chosen)})"]
+    groups: dict[str, list[str]] = {}
+    for name, cfg in configs.items():
+        groups.setdefault(_sizes(cfg), []).append(name)
+    for sizes, names in groups.items():
+        lines.append(f"    {len(names)} with {sizes}")
+    return "\n".join(lines)

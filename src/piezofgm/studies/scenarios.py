@@ -16,6 +16,10 @@ A configuration may carry three sections besides the paper case's keys:
 ``scenario_defaults``
     A nested partial configuration applied under every scenario's own
     overrides (to keep scenarios cheap, e.g. ``control.n_values: [2.0]``).
+``study``
+    ``scenarios: all | none | [names]``: which of them a run builds
+    (:func:`select_scenarios`); an overlay cannot remove the sections above
+    (overlays merge key by key), but it can set ``study: {scenarios: none}``.
 
 The paper case is the scenario ``paper`` with no overrides; its artifacts
 stay under ``results/``, a scenario's under ``results/scenarios/<name>/``.
@@ -36,13 +40,13 @@ from piezofgm.config import ConfigError, merge_config, raise_problems, validate_
 if TYPE_CHECKING:  # the Snakefile imports this module: no xarray at planning time
     import xarray as xr
 
-__all__ = ["PAPER", "SCENARIO_KEYS", "NAME_PATTERN", "expand_scenarios", "scenario_config",
-           "scenario_configs", "flatten", "nest", "infeasible_tables"]
+__all__ = ["PAPER", "SCENARIO_KEYS", "NAME_PATTERN", "expand_scenarios", "select_scenarios",
+           "scenario_config", "scenario_configs", "flatten", "nest", "infeasible_tables"]
 
 #: Name of the paper case among the scenarios.
 PAPER = "paper"
-#: The configuration sections that define scenarios (not keys of a scenario).
-SCENARIO_KEYS = ("scenarios", "scenario_grids", "scenario_defaults")
+#: The configuration sections that define or select scenarios (not keys of a scenario).
+SCENARIO_KEYS = ("scenarios", "scenario_grids", "scenario_defaults", "study")
 #: Characters of a scenario name (it is a directory name and a wildcard value).
 NAME_PATTERN = r"[A-Za-z0-9_.=+-]+"
 
@@ -123,7 +127,7 @@ def _check_name(name: str, where: str) -> None:
 
 
 def expand_scenarios(config: Mapping) -> dict[str, dict[str, Any]]:
-    """Every scenario of a configuration with its overrides.
+    """The scenarios a run builds, with their overrides (those ``study.scenarios`` selects).
 
     Parameters
     ----------
@@ -135,7 +139,8 @@ def expand_scenarios(config: Mapping) -> dict[str, dict[str, Any]]:
     -------
     dict
         ``name -> {dotted.key: value}``: ``paper`` first with ``{}``, then the
-        named scenarios in their order, then the points of every grid. Each
+        named scenarios in their order, then the points of every grid, less
+        those ``study.scenarios`` leaves out (:func:`select_scenarios`). Each
         scenario's overrides are ``scenario_defaults`` with its own on top.
 
     Raises
@@ -143,8 +148,9 @@ def expand_scenarios(config: Mapping) -> dict[str, dict[str, Any]]:
     piezofgm.config.ConfigError
         For an empty grid (no keys, or a key without values), a name that
         is not a file name or is ``paper``, or two scenarios of one name
-        (a named scenario and a grid point, or two grids' points); the
-        message names the section and the scenario. The overrides
+        (a named scenario and a grid point, or two grids' points), or a
+        name of ``study.scenarios`` that is neither a scenario nor a grid;
+        the message names the section and the scenario. The overrides
         themselves are checked by :func:`scenario_config`.
 
     Examples
@@ -177,7 +183,64 @@ def expand_scenarios(config: Mapping) -> dict[str, dict[str, Any]]:
                                                             f"{origin[name]}: two scenarios of one name")
             out[name] = {**defaults, **point}
             origin[name] = f"scenario_grids.{grid}"
-    return out
+    keep = select_scenarios(config, origin)
+    return {name: over for name, over in out.items() if name == PAPER or name in keep}
+
+
+def select_scenarios(config: Mapping, origin: Mapping[str, str]) -> list[str]:
+    """The scenarios ``study.scenarios`` selects, in their order.
+
+    Parameters
+    ----------
+    config : mapping
+        A configuration; a missing ``study`` section selects every scenario.
+    origin : mapping
+        Every scenario's name -> where it comes from (``scenarios.<name>`` or
+        ``scenario_grids.<grid>``), in order.
+
+    Returns
+    -------
+    list of str
+        ``all``: every name; ``none``: none (the paper case alone); a list:
+        the scenarios it names, a grid's name standing for all its points.
+
+    Raises
+    ------
+    piezofgm.config.ConfigError
+        For another text than ``all`` or ``none``, or a listed name that is
+        neither a scenario nor a grid (naming the known ones).
+
+    Examples
+    --------
+    >>> origin = {"impulse": "scenarios.impulse", "w_a=1": "scenario_grids.w", "w_a=2": "scenario_grids.w"}
+    >>> select_scenarios({"study": {"scenarios": ["w"]}}, origin)
+    ['w_a=1', 'w_a=2']
+    >>> select_scenarios({"study": {"scenarios": "none"}}, origin)
+    []
+    >>> select_scenarios({"study": {"scenarios": ["impulse", "w_a=3"]}}, origin)
+    Traceback (most recent call last):
+    ...
+    piezofgm.config.ConfigError: study.scenarios[1] names no scenario or grid: 'w_a=3'; scenarios: impulse, w_a=1, w_a=2; grids: w
+    """
+    chosen = (config.get("study") or {}).get("scenarios", "all")
+    if isinstance(chosen, str):
+        if chosen not in ("all", "none"):
+            raise ConfigError("study.scenarios", f"must be all, none or a list of scenario or grid names, "
+                                                 f"got {chosen!r}")
+        return list(origin) if chosen == "all" else []
+    grids = {where.split(".", 1)[1] for where in origin.values() if where.startswith("scenario_grids.")}
+    grids |= set(config.get("scenario_grids") or {})
+    picked = set()
+    for i, name in enumerate(chosen):
+        if name in origin:
+            picked.add(name)
+        elif name in grids:
+            picked |= {s for s, where in origin.items() if where == f"scenario_grids.{name}"}
+        else:
+            raise ConfigError(f"study.scenarios[{i}]", f"names no scenario or grid: {name!r}; scenarios: "
+                                                       f"{', '.join(origin) or 'none'}; grids: "
+                                                       f"{', '.join(sorted(grids)) or 'none'}")
+    return [name for name in origin if name in picked]
 
 
 def _base(config: Mapping) -> dict:

@@ -228,7 +228,12 @@ def _schema_error_text(error) -> tuple[str, str]:
         want = " or ".join(_TYPE_WORDS.get(k, k) for k in kinds)
         msg = f"must be {want}, got {_show(inst)}"
         if isinstance(inst, str) and _looks_numeric(inst):
-            if re.search(r"[0-9.]e[0-9]", inst, flags=re.IGNORECASE):
+            if not math.isfinite(float(inst)):
+                msg += (
+                    " (text, not a number: YAML reads a bare nan or inf as text, and .nan or .inf "
+                    "as a number; either way every number must be finite)"
+                )
+            elif re.search(r"[0-9.]e[0-9]", inst, flags=re.IGNORECASE):
                 msg += (
                     " (text, not a number: YAML reads 70.0e9 as text; "
                     "write the exponent with a sign, 70.0e+9)"

@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import csv
 import os
+import re
 from pathlib import Path
 from typing import Mapping, Sequence
 
-__all__ = ["run_summary", "results_summary"]
+__all__ = ["run_summary", "results_summary", "controller_names"]
 
 
 def _worst_unflagged(table1: Sequence[Mapping[str, str]]) -> tuple[float, Mapping[str, str]] | None:
@@ -26,6 +27,37 @@ def _worst_unflagged(table1: Sequence[Mapping[str, str]]) -> tuple[float, Mappin
     return worst
 
 
+def _number_key(text: str) -> tuple:
+    """Sort key reading the numbers in ``text`` as numbers (``n2 < n5 < n50 < n300``, ``6.2 < 6.10``)."""
+    parts = re.split(r"(\d+(?:\.\d+)?)", text)
+    return tuple((0, float(p), "") if i % 2 else (1, 0.0, p) for i, p in enumerate(parts) if p)
+
+
+def _section_key(section: str) -> tuple:
+    """Sort key of a paper section (``5``, ``6.2``, ``6.10``; text after them)."""
+    return tuple((0, int(p), "") if p.isdigit() else (1, 0, p) for p in re.split(r"[.\s,]+", section) if p)
+
+
+def controller_names(names: Sequence[str]) -> list[str]:
+    """Controller artifact names in reading order: by kind, then by n as a number.
+
+    Examples
+    --------
+    >>> controller_names(["robust_n300", "nominal_n50", "robust_n2", "robust_n50", "robust_n0.5"])
+    ['nominal_n50', 'robust_n0.5', 'robust_n2', 'robust_n50', 'robust_n300']
+    """
+    return sorted(names, key=_number_key)
+
+
+def _failing_by_section(claims: Sequence[Mapping[str, str]]) -> str:
+    counts: dict[str, int] = {}
+    for r in claims:
+        if r.get("holds", "") == "False":
+            section = r.get("paper_section", "") or "?"
+            counts[section] = counts.get(section, 0) + 1
+    return ", ".join(f"Sec. {s}: {counts[s]}" for s in sorted(counts, key=_section_key))
+
+
 def run_summary(claims: Sequence[Mapping[str, str]], table1: Sequence[Mapping[str, str]],
                 controllers: Sequence[str], *, results: str = "results") -> str:
     """A short text summary of a run.
@@ -34,7 +66,7 @@ def run_summary(claims: Sequence[Mapping[str, str]], table1: Sequence[Mapping[st
     ----------
     claims : sequence of mapping
         Rows of ``claims.csv`` (column ``holds``: ``"True"``, ``"False"`` or
-        empty for a value that is only reported).
+        empty for a value that is only reported; ``paper_section``).
     table1 : sequence of mapping
         Rows of ``table1.csv`` (columns ``n``, ``mode``, ``piezo``,
         ``deviation_pct``, ``flag``); may be empty.
@@ -47,18 +79,23 @@ def run_summary(claims: Sequence[Mapping[str, str]], table1: Sequence[Mapping[st
     Returns
     -------
     str
-        Lines: claims holding out of those evaluated, the worst Table 1
-        deviation that the paper's own inconsistencies do not explain, the
-        verified controllers, and where the report, tables and figures are.
+        Lines: claims holding out of those evaluated, the failing ones
+        counted by paper section and where each claim is explained
+        (``tables/claims.md``), the worst Table 1 deviation that the paper's
+        own inconsistencies do not explain, the verified controllers (by
+        kind, then n as a number), and where the report, tables and figures
+        are.
 
     Examples
     --------
-    >>> claims = [{"claim": "a", "holds": "True"}, {"claim": "b", "holds": "False"},
-    ...           {"claim": "c", "holds": ""}]
+    >>> claims = [{"claim": "a", "paper_section": "6.2", "holds": "True"},
+    ...           {"claim": "b", "paper_section": "6.2", "holds": "False"},
+    ...           {"claim": "c", "paper_section": "6.4", "holds": ""}]
     >>> table1 = [{"n": "0", "mode": "1", "piezo": "True", "deviation_pct": "0.0753", "flag": ""},
     ...           {"n": "0", "mode": "2", "piezo": "False", "deviation_pct": "1.4", "flag": "paper"}]
     >>> print(run_summary(claims, table1, ["nominal_n2", "robust_n2"]))
     claims: 1 of 2 evaluated hold (1 reported only)
+    failing claims by paper section: Sec. 6.2: 1; each claim, its metric and threshold: results/tables/claims.md
     Table 1: worst unflagged deviation 0.0753 % (n = 0, mode 1, with piezo); 1 cell flagged as inconsistent in the paper
     controllers: 2 written, each verified (closed-loop stability, achieved H-infinity norm): nominal_n2, robust_n2
     report: snakemake --report results/report.html; tables: results/tables/; figures: results/figures/
@@ -67,6 +104,10 @@ def run_summary(claims: Sequence[Mapping[str, str]], table1: Sequence[Mapping[st
     holding = sum(r["holds"] == "True" for r in evaluated)
     lines = [f"claims: {holding} of {len(evaluated)} evaluated hold "
              f"({len(claims) - len(evaluated)} reported only)"]
+    failing = _failing_by_section(claims)
+    if failing:
+        lines.append(f"failing claims by paper section: {failing}; each claim, its metric and threshold: "
+                     f"{results}/tables/claims.md")
     worst = _worst_unflagged(table1)
     if worst is not None:
         dev, row = worst
@@ -77,7 +118,7 @@ def run_summary(claims: Sequence[Mapping[str, str]], table1: Sequence[Mapping[st
                      f"inconsistent in the paper")
     if controllers:
         lines.append(f"controllers: {len(controllers)} written, each verified (closed-loop stability, "
-                     f"achieved H-infinity norm): {', '.join(controllers)}")
+                     f"achieved H-infinity norm): {', '.join(controller_names(controllers))}")
     lines.append(f"report: snakemake --report {results}/report.html; tables: {results}/tables/; "
                  f"figures: {results}/figures/")
     return "\n".join(lines)
@@ -115,7 +156,7 @@ def results_summary(results: str | os.PathLike = "results") -> str | None:
         return None
     table1_csv = results / "tables" / "table1.csv"
     table1 = _read_csv(table1_csv) if table1_csv.is_file() else []
-    controllers = sorted(p.stem for p in (results / "synthesis").glob("*.nc"))
+    controllers = controller_names([p.stem for p in (results / "synthesis").glob("*.nc")])
     text = run_summary(_read_csv(claims_csv), table1, controllers, results=os.fspath(results))
     warned = _logged_warnings(results / "logs")
     if warned:
@@ -130,12 +171,16 @@ def _logged_warnings(logs: Path) -> dict[str, int]:
 
     The lines are those of ``workflow/scripts/pipeline_io.py``:
     ``WARNING stage <rule>, <case>: Python warning <category> from <file>: <text>``
-    (a stage's own warnings, e.g. an unmatched LQR weight, are not counted).
+    (a stage's own warnings, e.g. an unmatched LQR weight, are not counted). The
+    paper case's scope (``scope = results``) is left out, a scenario's is named
+    ``scenario <name>``.
     """
     counts: dict[str, int] = {}
     for log in sorted(logs.rglob("*.log")) if logs.is_dir() else []:
         for line in log.read_text(errors="replace").splitlines():
             if line.startswith("WARNING stage ") and ": Python warning " in line:
                 where = line[len("WARNING "):].split(": Python warning ", 1)[0]
+                where = re.sub(r", scope = (?:\S*/)?scenarios/([^,/]+)", r", scenario \1", where)
+                where = re.sub(r", scope = [^,]+", "", where)
                 counts[where] = counts.get(where, 0) + 1
     return counts

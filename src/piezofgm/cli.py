@@ -131,11 +131,15 @@ def _cmd_summary(args: argparse.Namespace) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
-    from piezofgm import __version__
+    from importlib.metadata import PackageNotFoundError, version
 
+    try:
+        installed = version("piezofgm")
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        installed = "unknown (not installed)"
     parser = _Parser(prog="piezofgm", description=_DESCRIPTION, epilog=_EPILOG,
                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--version", action="version", version=f"piezofgm {__version__}",
+    parser.add_argument("--version", action="version", version=f"piezofgm {installed}",
                         help="print the version of piezofgm and exit")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_Parser,
                                 help="the task; piezofgm COMMAND --help for its arguments")

@@ -16,8 +16,9 @@ from typing import Any
 
 from piezofgm.config import schema
 
-#: The boundary conditions the schema offers (a new one changes the expected message by itself).
+#: The boundary conditions and theories the schema offers (a new one changes the expected messages by itself).
 BOUNDARY_ENUM = schema()["properties"]["beam"]["properties"]["boundary"]["enum"]
+THEORY_ENUM = schema()["properties"]["beam"]["properties"]["theory"]["enum"]
 
 
 @dataclass(frozen=True)
@@ -55,7 +56,7 @@ BAD_CONFIGS = [
     BadConfig("unknown-boundary", ("beam", "boundary"), "free", path="beam.boundary",
               pattern=rf"must be one of {', '.join(BOUNDARY_ENUM)}; got 'free'"),
     BadConfig("unknown-theory", ("beam", "theory"), "timoshenko", path="beam.theory",
-              pattern=r"must be one of tsdt, fsdt, ebt"),
+              pattern=rf"must be one of {', '.join(THEORY_ENUM)}; got 'timoshenko'"),
     BadConfig("misspelt-key", ("beam", "thicknes"), 0.4, path="beam.thicknes",
               pattern=r"is not a known key \(did you mean 'thickness'\?\)"),
     BadConfig("unknown-section", ("controller",), {"gain": 1.0}, path="controller",

@@ -50,11 +50,15 @@ __all__ = [
     "merge_config",
     "nstr",
     "DAMPING_KEYS",
+    "DAMPING_RAYLEIGH",
 ]
 
 #: The ``damping`` keys each ``damping.method`` uses (besides ``method`` itself):
 #: what the modal stage reads, so what its rule passes (an edit of another key reruns nothing).
 DAMPING_KEYS = {"modal_ratios": ("ratios", "modes"), "coefficients": ("a", "b"), "uniform": ("ratio",)}
+#: Whether each ``damping.method`` is Rayleigh damping ``C = a K + b M`` (its ``a, b`` defined: the
+#: modal stage records them, the material Monte Carlo can keep them); ``uniform`` is not.
+DAMPING_RAYLEIGH = {"modal_ratios": True, "coefficients": True, "uniform": False}
 
 
 class ConfigError(ValueError):

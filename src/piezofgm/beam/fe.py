@@ -86,10 +86,30 @@ def _check_theory(theory: str) -> None:
         raise ValueError(f"theory must be one of {THEORIES}, got {theory!r}")
 
 
-def dof_names(theory: str) -> tuple[str, ...]:
-    """Names of the nodal DOFs of ``theory`` in their order within a node."""
+def _entry(table: dict, theory: str, what: str):
+    """``table[theory]``; a theory of :data:`THEORIES` without an entry is an error naming ``what``."""
     _check_theory(theory)
-    return ("u0", "w0", "dw0", "phi") if theory != "ebt" else ("u0", "w0", "dw0")
+    if theory not in table:
+        raise ValueError(f"{what} has no entry for theory {theory!r} (the extension guide, 'A beam theory', "
+                         "lists every table a theory needs)")
+    return table[theory]
+
+
+#: Nodal DOFs of each theory, in their order within a node (EBT: ``phi = -dw0/dx``, no DOF).
+THEORY_DOFS = {"tsdt": ("u0", "w0", "dw0", "phi"), "fsdt": ("u0", "w0", "dw0", "phi"),
+               "ebt": ("u0", "w0", "dw0")}
+#: DOFs a clamped end holds, per theory (see :func:`clamped_dof_names`).
+CLAMPED_DOFS = {"tsdt": ("u0", "w0", "dw0", "phi"), "fsdt": ("u0", "w0", "phi"), "ebt": ("u0", "w0", "dw0")}
+#: Whether the theory has the third-order term ``c1 = 4/(3 h^2)`` (else ``c1 = 0``).
+THIRD_ORDER = {"tsdt": True, "fsdt": False, "ebt": False}
+#: The transverse shear stiffness of each theory: ``third_order`` (``As0 - 6 c1 As2 + 9 c1^2 As4``),
+#: ``corrected`` (``k_s As0``) or None (no shear strain).
+SHEAR_MODEL = {"tsdt": "third_order", "fsdt": "corrected", "ebt": None}
+
+
+def dof_names(theory: str) -> tuple[str, ...]:
+    """Names of the nodal DOFs of ``theory`` in their order within a node (:data:`THEORY_DOFS`)."""
+    return _entry(THEORY_DOFS, theory, "THEORY_DOFS")
 
 
 def clamped_dof_names(theory: str) -> tuple[str, ...]:
@@ -101,9 +121,7 @@ def clamped_dof_names(theory: str) -> tuple[str, ...]:
     free (the shear strain at a Timoshenko clamp is not zero). EBT:
     ``u0, w0, w0'``.
     """
-    _check_theory(theory)
-    return {"tsdt": ("u0", "w0", "dw0", "phi"), "fsdt": ("u0", "w0", "phi"),
-            "ebt": ("u0", "w0", "dw0")}[theory]
+    return _entry(CLAMPED_DOFS, theory, "CLAMPED_DOFS")
 
 
 def support_dof_names(support: str, theory: str) -> tuple[str, ...]:
@@ -177,7 +195,7 @@ def field_rows(xi, le: float, theory: str) -> dict[str, NDArray[np.float64]]:
     rows["w"][:, iw] = herm
     rows["dw"][:, iw] = dherm
     rows["d2w"][:, iw] = d2herm
-    if theory == "ebt":
+    if "phi" not in dof_names(theory):  # EBT: the rotation is the slope
         rows["phi"] = -rows["dw"]
         rows["dphi"] = -rows["d2w"]
     else:
@@ -190,18 +208,17 @@ def field_rows(xi, le: float, theory: str) -> dict[str, NDArray[np.float64]]:
 
 
 def theory_c1(theory: str, thickness: float) -> float:
-    """Third-order coefficient: ``4/(3 h^2)`` for TSDT, 0 otherwise."""
-    _check_theory(theory)
-    return 4.0 / (3.0 * thickness**2) if theory == "tsdt" else 0.0
+    """Third-order coefficient: ``4/(3 h^2)`` for TSDT, 0 otherwise (:data:`THIRD_ORDER`)."""
+    return 4.0 / (3.0 * thickness**2) if _entry(THIRD_ORDER, theory, "THIRD_ORDER") else 0.0
 
 
 def shear_stiffness(section: SectionProperties, theory: str, c1: float,
                     shear_correction: float = 5.0 / 6.0) -> float:
     """Transverse shear stiffness ``A_s`` of the theory (0 for EBT), N."""
-    _check_theory(theory)
-    if theory == "tsdt":
+    model = _entry(SHEAR_MODEL, theory, "SHEAR_MODEL")
+    if model == "third_order":
         return section.As0 - 6.0 * c1 * section.As2 + 9.0 * c1**2 * section.As4
-    if theory == "fsdt":
+    if model == "corrected":
         return shear_correction * section.As0
     return 0.0
 
@@ -241,7 +258,7 @@ def element_matrices(
     _check_theory(theory)
     if not le > 0:
         raise ValueError(f"element length must be > 0, got {le!r}")
-    c1 = float(c1) if theory == "tsdt" else 0.0
+    c1 = float(c1) if _entry(THIRD_ORDER, theory, "THIRD_ORDER") else 0.0
     s = section
     dmat = np.array([[s.A, s.B, s.E], [s.B, s.D, s.F], [s.E, s.F, s.H]])
     a_s = shear_stiffness(s, theory, c1, shear_correction)
@@ -256,7 +273,7 @@ def element_matrices(
         r = field_rows(xi, le, theory)
         strain = np.vstack([r["du0"], r["dphi"], -c1 * (r["dphi"] + r["d2w"])])
         K += wg * le * (strain.T @ dmat @ strain)
-        if theory != "ebt":
+        if SHEAR_MODEL[theory] is not None:
             g = r["phi"] + r["dw"]
             K += wg * le * a_s * np.outer(g, g)
         disp = np.vstack([r["u0"], r["phi"], -c1 * (r["phi"] + r["dw"])])
@@ -455,7 +472,7 @@ def assemble(
     elements = int(elements)
     if not length > 0:
         raise ValueError(f"length must be > 0, got {length!r}")
-    if theory == "tsdt":
+    if _entry(THIRD_ORDER, theory, "THIRD_ORDER"):
         if c1 is None:
             if thickness is None or not thickness > 0:
                 raise ValueError("TSDT needs c1 or a host thickness > 0")

@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 
 from piezofgm.beam import fe
 from piezofgm.beam.case import BeamCase, beam_case, rayleigh_from_ratios, rayleigh_ratios
-from piezofgm.config import DAMPING_KEYS
+from piezofgm.config import DAMPING_KEYS, DAMPING_RAYLEIGH
 from piezofgm.beam.eigen import eigen_method, lowest_modes
 from piezofgm.beam.piezo import (actuator_load_vector, sensor_output_vector, sensor_stiffening,
                                  sensor_stiffening_factor)
@@ -273,8 +273,8 @@ class ModalResult(ModalData):
                 "damping_ratio": xr.Variable(("mode",), self.zeta, {
                     "units": "1", "damping_method": method, "long_name": (
                         f"modal damping ratio (damping.method = {method}: "
-                        + ("one ratio on every mode)" if method == "uniform"
-                           else "Rayleigh, a w / 2 + b / (2 w))"))}),
+                        + ("Rayleigh, a w / 2 + b / (2 w))" if DAMPING_RAYLEIGH[method]
+                           else "one ratio on every mode)"))}),
                 "mode_shape": var("mode_shape", ("mode", "x"), self.mode_shapes),
                 "b_actuator": var("b_actuator", ("mode",), self.b_actuator),
                 "b_force": var("b_force", ("mode",), self.b_force),
@@ -422,8 +422,8 @@ def _rayleigh_variables(a: float, b: float, method: str) -> dict:
     out = {}
     for name, val in (("rayleigh_a", a), ("rayleigh_b", b)):
         u, ln = _UNITS[name]
-        if method == "uniform":
-            ln = f"{ln}: not defined (NaN) under damping.method = uniform, one modal ratio on every mode"
+        if not DAMPING_RAYLEIGH[method]:
+            ln = f"{ln}: not defined (NaN) under damping.method = {method}, one modal ratio on every mode"
         out[name] = xr.Variable((), np.asarray(val), {"units": u, "long_name": ln, "damping_method": method})
     return out
 
@@ -431,10 +431,13 @@ def _rayleigh_variables(a: float, b: float, method: str) -> dict:
 def _modal_damping(case: BeamCase, all_flex: NDArray, omega: NDArray,
                    label: str) -> tuple[NDArray, float, float]:
     """Damping ratios of the modes ``omega`` and the Rayleigh ``a, b`` (NaN under uniform)."""
-    if case.damping["method"] == "uniform":
+    method = case.damping["method"]
+    if DAMPING_RAYLEIGH[method]:
+        a, b = _rayleigh_coefficients(case, all_flex, label)
+        return rayleigh_ratios(omega, a, b), a, b
+    if method == "uniform":
         return np.full(omega.shape, case.damping["ratio"]), float("nan"), float("nan")
-    a, b = _rayleigh_coefficients(case, all_flex, label)
-    return rayleigh_ratios(omega, a, b), a, b
+    raise ValueError(f"{label}: no modal damping ratios for damping.method = {method!r}")
 
 
 def _rayleigh_coefficients(case: BeamCase, all_flex: NDArray, label: str) -> tuple[float, float]:

@@ -677,7 +677,7 @@ def material_models(
 
     if damping not in ("coefficients", "ratios"):
         raise ValueError(f"montecarlo.material_damping must be 'coefficients' or 'ratios', got {damping!r}")
-    from piezofgm.config import resolve_config
+    from piezofgm.config import DAMPING_RAYLEIGH, resolve_config
 
     # validated once; the samples only change material values, which the beam case checks
     cfg0 = copy.deepcopy(resolve_config(dict(config)))
@@ -685,7 +685,7 @@ def material_models(
     # two ends, they cost a third of a solve instead of two thirds; they enter only the sign chosen for a
     # mode whose output coefficient vanishes, which flips all its coefficients and no transfer function
     cfg0["modal"] = {**cfg0["modal"], "shape_points": 2}
-    if damping == "coefficients" and cfg0["damping"]["method"] != "uniform":
+    if damping == "coefficients" and DAMPING_RAYLEIGH[cfg0["damping"]["method"]]:
         nom = nominal if nominal is not None else modal_analysis(cfg0, n)
         cfg0["damping"] = {**dict(cfg0.get("damping", {})), "method": "coefficients",
                            "a": float(nom.rayleigh_a), "b": float(nom.rayleigh_b)}

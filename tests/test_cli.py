@@ -241,7 +241,7 @@ def test_summary_sorts_controllers_by_n_and_counts_failing_claims_by_section(tmp
     tables.mkdir()
     (tables / "claims.csv").write_text(
         "claim,paper_section,metric,value,paper_value,threshold,holds\n"
-        "a,6.10,m,1,,<= 0,False\nb,6.2,m,1,,<= 0,False\nc,6.2,m,1,,<= 0,False\nd,5,m,1,,<= 0,True\n"
+        "a,6.10,m,1,,<= 0,False\nb,6.2,m,1,,<= 0,False\nc,\"6.2, Fig. 5\",m,1,,<= 0,False\nd,5,m,1,,<= 0,True\n"
         "e,5,m,1,,<= 0,False\n")
     (tmp_path / "synthesis").mkdir()
     for name in ("robust_n300", "robust_n2", "nominal_n50", "robust_n50", "robust_n5", "robust_n3"):
@@ -259,3 +259,19 @@ def test_summary_sorts_controllers_by_n_and_counts_failing_claims_by_section(tmp
     assert "nominal_n50, robust_n2, robust_n3, robust_n5, robust_n50, robust_n300" in out
     assert "stage synthesis, kind = robust, n = 2 (1)" in out and "stage lqr, n = 2, scenario low (1)" in out
     assert "scope =" not in out
+
+
+def test_a_reader_that_stops_early_gets_no_traceback(monkeypatch, capsys):
+    # piezofgm summary | head -1: the pipe's reader has gone when the command prints
+    import os
+
+    from piezofgm.cli import main_exit
+
+    read, write = os.pipe()
+    os.close(read)
+    with capsys.disabled():
+        monkeypatch.setattr(sys, "stdout", os.fdopen(write, "w", buffering=1))
+        monkeypatch.setattr(sys, "argv", ["piezofgm", "modal", "--n", "2"])
+        with pytest.raises(SystemExit) as stop:
+            main_exit()
+    assert stop.value.code == 1

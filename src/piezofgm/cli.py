@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 from pathlib import Path
 from typing import NoReturn, Sequence
@@ -205,5 +206,15 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def main_exit() -> None:
-    """Entry point of the ``piezofgm`` console script (exits with :func:`main`'s status)."""
-    sys.exit(main())
+    """Entry point of the ``piezofgm`` console script (exits with :func:`main`'s status).
+
+    A reader that stops early (``piezofgm summary | head -3``) ends the
+    command quietly, as for any Unix filter.
+    """
+    try:
+        status = main()
+        sys.stdout.flush()
+    except BrokenPipeError:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
+        status = 1
+    sys.exit(status)

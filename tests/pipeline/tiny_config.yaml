@@ -3,8 +3,9 @@
 # (merged onto config/config.yaml as every overlay is; `piezofgm check-config
 # config/config.yaml tests/pipeline/tiny_config.yaml` prints what it builds).
 # The smallest sets of n the consistency checks allow, few samples, short
-# horizons and coarse grids: the paper case and two tiny scenarios, about
-# 45 jobs and a few minutes on 2 cores.
+# horizons and coarse grids: the paper case and two tiny scenarios. As an
+# overlay: 60 jobs, 9 min 21 s on a 2-core machine shared with other work
+# (the longest job, the robust synthesis of uniform_low, 245 s).
 modal:
   n_values: [0.0, 2.0]
   shape_points: 41

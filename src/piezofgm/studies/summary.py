@@ -50,10 +50,13 @@ def controller_names(names: Sequence[str]) -> list[str]:
 
 
 def _failing_by_section(claims: Sequence[Mapping[str, str]]) -> str:
+    """``Sec. 6.2: 3, Sec. 6.3: 1``: failing claims by the first section their ``paper_section`` names
+    (``6.2, Fig. 5`` and ``6.2`` are both Sec. 6.2)."""
     counts: dict[str, int] = {}
     for r in claims:
         if r.get("holds", "") == "False":
-            section = r.get("paper_section", "") or "?"
+            first = re.search(r"\d+(?:\.\d+)*", r.get("paper_section", ""))
+            section = first[0] if first else "?"
             counts[section] = counts.get(section, 0) + 1
     return ", ".join(f"Sec. {s}: {counts[s]}" for s in sorted(counts, key=_section_key))
 
@@ -80,7 +83,7 @@ def run_summary(claims: Sequence[Mapping[str, str]], table1: Sequence[Mapping[st
     -------
     str
         Lines: claims holding out of those evaluated, the failing ones
-        counted by paper section and where each claim is explained
+        counted by the paper section they cite first, and where each claim is explained
         (``tables/claims.md``), the worst Table 1 deviation that the paper's
         own inconsistencies do not explain, the verified controllers (by
         kind, then n as a number), and where the report, tables and figures

@@ -122,3 +122,19 @@ def test_every_material_distribution_has_a_sampler(distribution):
     spreads = {k: v for k, v in resolve_config()["montecarlo"]["material"].items() if k != "distribution"}
     factors = sample_material_factors(np.random.default_rng(2), 50, spreads, distribution)
     assert all(np.all(np.asarray(v) > 0) for v in factors.values())
+
+
+# The axial modulus of each convention, by hand (nu = 0.3): a new convention needs its row here
+# and its branch in beam.materials (which otherwise falls back to E).
+MODULUS_BY_HAND = {"plane_stress": 70e9 / (1 - 0.3**2), "uniaxial": 70e9}
+
+
+@pytest.mark.parametrize("modulus", _enum("beam", "modulus"))
+def test_every_modulus_convention_has_its_entries(modulus):
+    from piezofgm.beam.materials import MODULUS_CONVENTIONS
+
+    assert modulus in MODULUS_CONVENTIONS, "beam.materials.MODULUS_CONVENTIONS"
+    assert modulus in MODULUS_BY_HAND, "MODULUS_BY_HAND of this test"
+    assert Constituent(70e9, 2707.0, 0.3).axial_modulus(modulus) == pytest.approx(MODULUS_BY_HAND[modulus])
+    res = piezofgm.modal_analysis({"beam": {"modulus": modulus}}, 2.0, n_modes=1)
+    assert res.frequencies_hz[0] > 0

@@ -207,6 +207,38 @@ def field_rows(xi, le: float, theory: str) -> dict[str, NDArray[np.float64]]:
     return rows
 
 
+def element_strain_resultant(le: float, theory: str, c1: float, c0: float, c_1: float,
+                             c_3: float) -> NDArray[np.float64]:
+    """Element vector ``g_e`` with ``g_e . q_e = int_0^le (c0 e0 + c_1 k1 + c_3 k3) dx``.
+
+    Parameters
+    ----------
+    le : float
+        Element length, m.
+    theory : str
+        Beam theory.
+    c1 : float
+        Third-order coefficient (``k3 = -c1 (phi' + w0'')``).
+    c0, c_1, c_3 : float
+        Weights of ``e0``, ``k1`` and ``k3`` (a layer's thickness moments).
+
+    Returns
+    -------
+    ndarray, shape (2 nd,)
+        Over the element DOFs (both nodes, node by node). The integrand is
+        a derivative, so only the end values of ``u0``, ``phi`` and
+        ``dw0/dx`` carry weight; the Gauss rule is exact.
+
+    Examples
+    --------
+    >>> element_strain_resultant(2.0, "ebt", 0.0, 1.0, 0.0, 0.0)  # int u0' dx = u0(le) - u0(0)
+    array([-1.,  0.,  0.,  1.,  0.,  0.])
+    """
+    r = field_rows(GAUSS_POINTS, le, theory)
+    k3 = -c1 * (r["dphi"] + r["d2w"])
+    return le * GAUSS_WEIGHTS @ (c0 * r["du0"] + c_1 * r["dphi"] + c_3 * k3)
+
+
 def theory_c1(theory: str, thickness: float) -> float:
     """Third-order coefficient: ``4/(3 h^2)`` for TSDT, 0 otherwise (:data:`THIRD_ORDER`)."""
     return 4.0 / (3.0 * thickness**2) if _entry(THIRD_ORDER, theory, "THIRD_ORDER") else 0.0
@@ -397,10 +429,8 @@ class BeamModel:
         strain integral (see :mod:`piezofgm.piezo`). The integrands are at most
         linear in x, so the element Gauss rule is exact.
         """
-        le = self.element_length
-        r = field_rows(GAUSS_POINTS, le, self.theory)  # equal elements: one element vector
-        k3 = -self.c1 * (r["dphi"] + r["d2w"])
-        ge = le * GAUSS_WEIGHTS @ (c0 * r["du0"] + c_1 * r["dphi"] + c_3 * k3)
+        # equal elements: one element vector
+        ge = element_strain_resultant(self.element_length, self.theory, self.c1, c0, c_1, c_3)
         g = np.zeros(self.ndof)
         for e in range(self.elements):
             g[self.element_dofs(e)] += ge

@@ -95,17 +95,17 @@ def layers_move_no_mode(config: Mapping) -> bool:
     The actuator's load and the sensor's charge are the layer's strain
     integral ``int_0^L (e0 + <z> k1 + <z^3> k3) dx``, which depends only on
     ``u0``, ``phi`` and ``dw0/dx`` at the two ends (the strains are
-    derivatives). If the supports hold all of them (``clamped-clamped``),
-    that integral vanishes on every admissible displacement: the actuator
-    and the sensor have zero gain on every mode. The finite-element vectors
-    themselves are tested, on one element (the integral is exact and
-    independent of the mesh), at ``control.n_reference``.
+    derivatives). If the supports hold all of them that carry weight
+    (``clamped-clamped``), the integral vanishes on every admissible
+    displacement: the actuator and the sensor have zero gain on every mode.
+    The layers' element vectors (:func:`piezofgm.beam.fe.element_strain_resultant`)
+    are tested on one element spanning the beam (the integral is exact and
+    the same on any mesh), without assembling the model.
 
     Parameters
     ----------
     config : mapping
-        A complete configuration that passed the schema, with piezo layers
-        (``piezo.e31`` != 0).
+        A complete configuration that passed the schema.
 
     Returns
     -------
@@ -121,14 +121,17 @@ def layers_move_no_mode(config: Mapping) -> bool:
     >>> layers_move_no_mode(resolve_config({"beam": {"boundary": "simply-supported"}}))
     False
     """
-    from piezofgm.beam.case import BeamCase
-    from piezofgm.beam.piezo import actuator_load_vector, sensor_output_vector
+    from piezofgm.beam.fe import dof_names, element_strain_resultant, theory_c1
+    from piezofgm.beam.piezo import PiezoLayers, thickness_means
 
-    case = BeamCase.from_config(merge_config(config, {"beam": {"elements": 1}}))
-    model, _ = case.model(float(config["control"]["n_reference"]), True)
-    free = model.free_dofs(case.boundary)
-    for vector in (actuator_load_vector, sensor_output_vector):
-        g = vector(model, case.piezo, case.thickness, case.width)
+    beam = config["beam"]
+    theory, h = beam["theory"], float(beam["thickness"])
+    layers = PiezoLayers.from_mapping(config["piezo"])
+    free = np.array([name not in support_dof_names(support, theory)
+                     for support in BOUNDARY_ENDS[beam["boundary"]] for name in dof_names(theory)])
+    for z1, z2 in (layers.actuator_span(h), layers.sensor_span(h)):
+        g = element_strain_resultant(float(beam["length"]), theory, theory_c1(theory, h),
+                                     *thickness_means(z1, z2))
         if np.linalg.norm(g[free]) > 1e-9 * np.linalg.norm(g):
             return False
     return True
@@ -229,7 +232,9 @@ def _supports_and_gains(config: Mapping) -> Problems:
         out.append(("beam.boundary", f"= {boundary} holds every DOF the full-length piezo layers act on "
                                      "(u0, phi and dw0/dx at both ends): the actuator and the sensor have "
                                      "zero gain on every mode, so the control stages (control.n_values) "
-                                     f"cannot act on the beam; use {' or '.join(usable)}"))
+                                     "cannot act on the beam; "
+                                     + (f"use {' or '.join(usable)}" if usable else "no boundary the schema "
+                                        "offers leaves them a mode")))
     return out
 
 

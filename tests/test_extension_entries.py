@@ -20,6 +20,7 @@ from piezofgm.beam.case import damping_of
 from piezofgm.beam.materials import Constituent, fgm_section
 from piezofgm.config import DAMPING_KEYS, DAMPING_RAYLEIGH, resolve_config, schema
 from piezofgm.plotting.modal import SUPPORT_DRAWINGS, plot_beam_configuration
+from piezofgm.studies import checks
 from piezofgm.studies.checks import HELD_TRANSVERSE, flexural_mode_count, held_positions, pipeline_problems
 
 
@@ -68,6 +69,7 @@ def test_every_kind_of_support_has_its_entries(support):
     for theory in THEORIES:
         fe.support_dof_names(support, theory)
     assert support in HELD_TRANSVERSE, "studies.checks.HELD_TRANSVERSE"
+    assert support in checks._SUPPORT_WORDS, "studies.checks._SUPPORT_WORDS"
     assert support in SUPPORT_DRAWINGS, "plotting.modal.SUPPORT_DRAWINGS"
     # the count of held transverse unknowns is that of w0 and dw0 among the held DOFs of a
     # theory that carries both (EBT: the slope is a DOF; a clamp holds w0 and dw0/dx)

@@ -21,7 +21,7 @@ from typing import Iterable, Mapping
 
 import numpy as np
 
-from piezofgm.beam.fe import BOUNDARY_ENDS, support_dof_names
+from piezofgm.beam.fe import BOUNDARY_ENDS, THEORIES, support_dof_names
 from piezofgm.config import merge_config, nstr, raise_problems, schema, validate_config
 
 __all__ = ["check_pipeline_config", "pipeline_problems", "flexural_mode_count", "HELD_TRANSVERSE",
@@ -33,7 +33,7 @@ Problems = list[tuple[str, str]]
 #: (:data:`piezofgm.beam.fe.SUPPORTS`) takes from the flexural modes.
 HELD_TRANSVERSE = {"clamped": 2, "pinned": 1, "roller": 1, "free": 0}
 
-#: How a message names the support of an end.
+#: How a message names the support of an end (an entry per kind of support, too).
 _SUPPORT_WORDS = {"clamped": "the clamp", "pinned": "the pin", "roller": "the roller", "free": "a free end"}
 
 
@@ -86,7 +86,7 @@ def held_positions(boundary: str) -> dict[float, str]:
     ({0.0: 'clamped'}, {0.0: 'pinned', 1.0: 'roller'})
     """
     return {x: s for x, s in zip((0.0, 1.0), BOUNDARY_ENDS[boundary])
-            if "w0" in support_dof_names(s, "ebt")}
+            if all("w0" in support_dof_names(s, theory) for theory in THEORIES)}
 
 
 def layers_move_no_mode(config: Mapping) -> bool:

@@ -50,11 +50,15 @@ __all__ = [
     "merge_config",
     "nstr",
     "DAMPING_KEYS",
+    "DAMPING_RAYLEIGH",
 ]
 
 #: The ``damping`` keys each ``damping.method`` uses (besides ``method`` itself):
 #: what the modal stage reads, so what its rule passes (an edit of another key reruns nothing).
 DAMPING_KEYS = {"modal_ratios": ("ratios", "modes"), "coefficients": ("a", "b"), "uniform": ("ratio",)}
+#: Whether each ``damping.method`` is Rayleigh damping ``C = a K + b M`` (its ``a, b`` defined: the
+#: modal stage records them, the material Monte Carlo can keep them); ``uniform`` is not.
+DAMPING_RAYLEIGH = {"modal_ratios": True, "coefficients": True, "uniform": False}
 
 
 class ConfigError(ValueError):
@@ -228,7 +232,12 @@ def _schema_error_text(error) -> tuple[str, str]:
         want = " or ".join(_TYPE_WORDS.get(k, k) for k in kinds)
         msg = f"must be {want}, got {_show(inst)}"
         if isinstance(inst, str) and _looks_numeric(inst):
-            if re.search(r"[0-9.]e[0-9]", inst, flags=re.IGNORECASE):
+            if not math.isfinite(float(inst)):
+                msg += (
+                    " (text, not a number: YAML reads a bare nan or inf as text, and .nan or .inf "
+                    "as a number; either way every number must be finite)"
+                )
+            elif re.search(r"[0-9.]e[0-9]", inst, flags=re.IGNORECASE):
                 msg += (
                     " (text, not a number: YAML reads 70.0e9 as text; "
                     "write the exponent with a sign, 70.0e+9)"
@@ -469,10 +478,12 @@ def describe_keys() -> list[dict[str, str]]:
                 walk(v, f"{path}.{k}" if path else k)
             return
         kind = node.get("type", "")
+        if isinstance(kind, list):
+            kind = " or ".join(kind)
         allowed = _constraint_text(node)
-        if kind == "array" and "items" in node:
+        if "array" in kind.split(" or ") and "items" in node:
             item = _resolve_ref(node["items"], root)
-            kind = f"list of {item.get('type', '')}"
+            kind = kind.replace("array", f"list of {item.get('type', '')}")
             inner = _constraint_text(item)
             allowed = ", ".join(p for p in (allowed, f"each {inner}" if inner else "") if p)
         rows.append(

@@ -39,12 +39,16 @@ along x are polynomials of degree <= 6 (the cubic ``w0`` squared), so the
 4-point Gauss-Legendre rule (exact to degree 7) integrates every term
 exactly.
 
-Boundary conditions: ``clamped-free`` (the end x = 0 held so that the
-whole displacement field vanishes there, see :func:`clamped_dof_names`: all
-four DOFs for TSDT, ``u0, w0, phi`` for FSDT, ``u0, w0, dw0/dx`` for EBT),
-``clamped-clamped`` (both ends held that way), ``simply-supported``
-(pinned-roller: ``w0 = 0`` at both ends, ``u0 = 0`` at x = 0 only, rotations
-free) and ``free-free`` (nothing held).
+Boundary conditions are a support at each end (:data:`BOUNDARY_ENDS`),
+and each support holds the DOFs of :func:`support_dof_names`: ``clamped``
+holds the end so that the whole displacement field vanishes there (see
+:func:`clamped_dof_names`: all four DOFs for TSDT, ``u0, w0, phi`` for FSDT,
+``u0, w0, dw0/dx`` for EBT), ``pinned`` holds ``u0`` and ``w0`` (rotations
+free), ``roller`` holds ``w0`` only, ``free`` holds nothing. So
+``clamped-free`` is the cantilever clamped at x = 0, ``clamped-clamped`` is
+clamped at both ends, ``simply-supported`` is pinned at x = 0 and on a roller
+at x = L (``w0 = 0`` at both ends, ``u0 = 0`` at x = 0 only) and
+``free-free`` holds nothing.
 """
 
 from __future__ import annotations
@@ -59,7 +63,16 @@ from numpy.typing import NDArray
 from piezofgm.beam.materials import SectionProperties
 
 THEORIES = ("tsdt", "fsdt", "ebt")
-BOUNDARIES = ("clamped-free", "clamped-clamped", "simply-supported", "free-free")
+#: The support at each end ``(x = 0, x = L)`` of every boundary condition.
+BOUNDARY_ENDS = {
+    "clamped-free": ("clamped", "free"),
+    "clamped-clamped": ("clamped", "clamped"),
+    "simply-supported": ("pinned", "roller"),
+    "free-free": ("free", "free"),
+}
+BOUNDARIES = tuple(BOUNDARY_ENDS)
+#: The kinds of support of :data:`BOUNDARY_ENDS` (see :func:`support_dof_names`).
+SUPPORTS = ("clamped", "pinned", "roller", "free")
 FIELDS = ("u0", "du0", "w", "dw", "d2w", "phi", "dphi")
 
 #: Gauss-Legendre points on [0, 1] (4 points: exact to degree 7).
@@ -73,10 +86,30 @@ def _check_theory(theory: str) -> None:
         raise ValueError(f"theory must be one of {THEORIES}, got {theory!r}")
 
 
-def dof_names(theory: str) -> tuple[str, ...]:
-    """Names of the nodal DOFs of ``theory`` in their order within a node."""
+def _entry(table: dict, theory: str, what: str):
+    """``table[theory]``; a theory of :data:`THEORIES` without an entry is an error naming ``what``."""
     _check_theory(theory)
-    return ("u0", "w0", "dw0", "phi") if theory != "ebt" else ("u0", "w0", "dw0")
+    if theory not in table:
+        raise ValueError(f"{what} has no entry for theory {theory!r} (the extension guide, 'A beam theory', "
+                         "lists every table a theory needs)")
+    return table[theory]
+
+
+#: Nodal DOFs of each theory, in their order within a node (EBT: ``phi = -dw0/dx``, no DOF).
+THEORY_DOFS = {"tsdt": ("u0", "w0", "dw0", "phi"), "fsdt": ("u0", "w0", "dw0", "phi"),
+               "ebt": ("u0", "w0", "dw0")}
+#: DOFs a clamped end holds, per theory (see :func:`clamped_dof_names`).
+CLAMPED_DOFS = {"tsdt": ("u0", "w0", "dw0", "phi"), "fsdt": ("u0", "w0", "phi"), "ebt": ("u0", "w0", "dw0")}
+#: Whether the theory has the third-order term ``c1 = 4/(3 h^2)`` (else ``c1 = 0``).
+THIRD_ORDER = {"tsdt": True, "fsdt": False, "ebt": False}
+#: The transverse shear stiffness of each theory: ``third_order`` (``As0 - 6 c1 As2 + 9 c1^2 As4``),
+#: ``corrected`` (``k_s As0``) or None (no shear strain).
+SHEAR_MODEL = {"tsdt": "third_order", "fsdt": "corrected", "ebt": None}
+
+
+def dof_names(theory: str) -> tuple[str, ...]:
+    """Names of the nodal DOFs of ``theory`` in their order within a node (:data:`THEORY_DOFS`)."""
+    return _entry(THEORY_DOFS, theory, "THEORY_DOFS")
 
 
 def clamped_dof_names(theory: str) -> tuple[str, ...]:
@@ -88,9 +121,36 @@ def clamped_dof_names(theory: str) -> tuple[str, ...]:
     free (the shear strain at a Timoshenko clamp is not zero). EBT:
     ``u0, w0, w0'``.
     """
+    return _entry(CLAMPED_DOFS, theory, "CLAMPED_DOFS")
+
+
+def support_dof_names(support: str, theory: str) -> tuple[str, ...]:
+    """Nodal DOFs a support holds at its end.
+
+    Parameters
+    ----------
+    support : str
+        One of :data:`SUPPORTS`: ``clamped`` (:func:`clamped_dof_names`),
+        ``pinned`` (``u0, w0``), ``roller`` (``w0``) or ``free`` (none).
+    theory : str
+        Beam theory (the DOFs of a clamp depend on it).
+
+    Returns
+    -------
+    tuple of str
+        Names of :func:`dof_names` held at that node.
+
+    Examples
+    --------
+    >>> support_dof_names("pinned", "tsdt"), support_dof_names("clamped", "ebt")
+    (('u0', 'w0'), ('u0', 'w0', 'dw0'))
+    """
+    if support not in SUPPORTS:
+        raise ValueError(f"support must be one of {SUPPORTS}, got {support!r}")
+    if support == "clamped":
+        return clamped_dof_names(theory)
     _check_theory(theory)
-    return {"tsdt": ("u0", "w0", "dw0", "phi"), "fsdt": ("u0", "w0", "phi"),
-            "ebt": ("u0", "w0", "dw0")}[theory]
+    return {"pinned": ("u0", "w0"), "roller": ("w0",), "free": ()}[support]
 
 
 def field_rows(xi, le: float, theory: str) -> dict[str, NDArray[np.float64]]:
@@ -135,7 +195,7 @@ def field_rows(xi, le: float, theory: str) -> dict[str, NDArray[np.float64]]:
     rows["w"][:, iw] = herm
     rows["dw"][:, iw] = dherm
     rows["d2w"][:, iw] = d2herm
-    if theory == "ebt":
+    if "phi" not in dof_names(theory):  # EBT: the rotation is the slope
         rows["phi"] = -rows["dw"]
         rows["dphi"] = -rows["d2w"]
     else:
@@ -147,19 +207,50 @@ def field_rows(xi, le: float, theory: str) -> dict[str, NDArray[np.float64]]:
     return rows
 
 
+def element_strain_resultant(le: float, theory: str, c1: float, c0: float, c_1: float,
+                             c_3: float) -> NDArray[np.float64]:
+    """Element vector ``g_e`` with ``g_e . q_e = int_0^le (c0 e0 + c_1 k1 + c_3 k3) dx``.
+
+    Parameters
+    ----------
+    le : float
+        Element length, m.
+    theory : str
+        Beam theory.
+    c1 : float
+        Third-order coefficient (``k3 = -c1 (phi' + w0'')``).
+    c0, c_1, c_3 : float
+        Weights of ``e0``, ``k1`` and ``k3`` (a layer's thickness moments).
+
+    Returns
+    -------
+    ndarray, shape (2 nd,)
+        Over the element DOFs (both nodes, node by node). The integrand is
+        a derivative, so only the end values of ``u0``, ``phi`` and
+        ``dw0/dx`` carry weight; the Gauss rule is exact.
+
+    Examples
+    --------
+    >>> element_strain_resultant(2.0, "ebt", 0.0, 1.0, 0.0, 0.0)  # int u0' dx = u0(le) - u0(0)
+    array([-1.,  0.,  0.,  1.,  0.,  0.])
+    """
+    r = field_rows(GAUSS_POINTS, le, theory)
+    k3 = -c1 * (r["dphi"] + r["d2w"])
+    return le * GAUSS_WEIGHTS @ (c0 * r["du0"] + c_1 * r["dphi"] + c_3 * k3)
+
+
 def theory_c1(theory: str, thickness: float) -> float:
-    """Third-order coefficient: ``4/(3 h^2)`` for TSDT, 0 otherwise."""
-    _check_theory(theory)
-    return 4.0 / (3.0 * thickness**2) if theory == "tsdt" else 0.0
+    """Third-order coefficient: ``4/(3 h^2)`` for TSDT, 0 otherwise (:data:`THIRD_ORDER`)."""
+    return 4.0 / (3.0 * thickness**2) if _entry(THIRD_ORDER, theory, "THIRD_ORDER") else 0.0
 
 
 def shear_stiffness(section: SectionProperties, theory: str, c1: float,
                     shear_correction: float = 5.0 / 6.0) -> float:
     """Transverse shear stiffness ``A_s`` of the theory (0 for EBT), N."""
-    _check_theory(theory)
-    if theory == "tsdt":
+    model = _entry(SHEAR_MODEL, theory, "SHEAR_MODEL")
+    if model == "third_order":
         return section.As0 - 6.0 * c1 * section.As2 + 9.0 * c1**2 * section.As4
-    if theory == "fsdt":
+    if model == "corrected":
         return shear_correction * section.As0
     return 0.0
 
@@ -199,7 +290,7 @@ def element_matrices(
     _check_theory(theory)
     if not le > 0:
         raise ValueError(f"element length must be > 0, got {le!r}")
-    c1 = float(c1) if theory == "tsdt" else 0.0
+    c1 = float(c1) if _entry(THIRD_ORDER, theory, "THIRD_ORDER") else 0.0
     s = section
     dmat = np.array([[s.A, s.B, s.E], [s.B, s.D, s.F], [s.E, s.F, s.H]])
     a_s = shear_stiffness(s, theory, c1, shear_correction)
@@ -214,7 +305,7 @@ def element_matrices(
         r = field_rows(xi, le, theory)
         strain = np.vstack([r["du0"], r["dphi"], -c1 * (r["dphi"] + r["d2w"])])
         K += wg * le * (strain.T @ dmat @ strain)
-        if theory != "ebt":
+        if SHEAR_MODEL[theory] is not None:
             g = r["phi"] + r["dw"]
             K += wg * le * a_s * np.outer(g, g)
         disp = np.vstack([r["u0"], r["phi"], -c1 * (r["phi"] + r["dw"])])
@@ -338,10 +429,8 @@ class BeamModel:
         strain integral (see :mod:`piezofgm.piezo`). The integrands are at most
         linear in x, so the element Gauss rule is exact.
         """
-        le = self.element_length
-        r = field_rows(GAUSS_POINTS, le, self.theory)  # equal elements: one element vector
-        k3 = -self.c1 * (r["dphi"] + r["d2w"])
-        ge = le * GAUSS_WEIGHTS @ (c0 * r["du0"] + c_1 * r["dphi"] + c_3 * k3)
+        # equal elements: one element vector
+        ge = element_strain_resultant(self.element_length, self.theory, self.c1, c0, c_1, c_3)
         g = np.zeros(self.ndof)
         for e in range(self.elements):
             g[self.element_dofs(e)] += ge
@@ -351,16 +440,9 @@ class BeamModel:
         """Global indices of the DOFs held by ``boundary`` (see module docstring)."""
         if boundary not in BOUNDARIES:
             raise ValueError(f"boundary must be one of {BOUNDARIES}, got {boundary!r}")
-        names = clamped_dof_names(self.theory)
-        last = self.elements
-        if boundary == "clamped-free":
-            held = [self.dof(0, nm) for nm in names]
-        elif boundary == "clamped-clamped":
-            held = [self.dof(0, nm) for nm in names] + [self.dof(last, nm) for nm in names]
-        elif boundary == "simply-supported":
-            held = [self.dof(0, "u0"), self.dof(0, "w0"), self.dof(last, "w0")]
-        else:
-            held = []
+        held = [self.dof(node, nm)
+                for node, support in zip((0, self.elements), BOUNDARY_ENDS[boundary])
+                for nm in support_dof_names(support, self.theory)]
         return np.array(sorted(held), dtype=np.intp)
 
     def free_dofs(self, boundary: str) -> NDArray[np.intp]:
@@ -420,7 +502,7 @@ def assemble(
     elements = int(elements)
     if not length > 0:
         raise ValueError(f"length must be > 0, got {length!r}")
-    if theory == "tsdt":
+    if _entry(THIRD_ORDER, theory, "THIRD_ORDER"):
         if c1 is None:
             if thickness is None or not thickness > 0:
                 raise ValueError("TSDT needs c1 or a host thickness > 0")

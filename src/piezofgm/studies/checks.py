@@ -19,13 +19,22 @@ from __future__ import annotations
 
 from typing import Iterable, Mapping
 
-from piezofgm.config import nstr, raise_problems, validate_config
+import numpy as np
 
-__all__ = ["check_pipeline_config", "pipeline_problems", "flexural_mode_count"]
+from piezofgm.beam.fe import BOUNDARY_ENDS, THEORIES, support_dof_names
+from piezofgm.config import merge_config, nstr, raise_problems, schema, validate_config
+
+__all__ = ["check_pipeline_config", "pipeline_problems", "flexural_mode_count", "HELD_TRANSVERSE",
+           "held_positions", "layers_move_no_mode", "run_plan"]
 
 Problems = list[tuple[str, str]]
 
-_CONSTRAINED_W_DOFS = {"clamped-free": 2, "clamped-clamped": 4, "simply-supported": 2}
+#: Transverse unknowns (``w0``, ``dw0/dx``) of its node that each kind of support
+#: (:data:`piezofgm.beam.fe.SUPPORTS`) takes from the flexural modes.
+HELD_TRANSVERSE = {"clamped": 2, "pinned": 1, "roller": 1, "free": 0}
+
+#: How a message names the support of an end (an entry per kind of support, too).
+_SUPPORT_WORDS = {"clamped": "the clamp", "pinned": "the pin", "roller": "the roller", "free": "a free end"}
 
 
 def flexural_mode_count(elements: int, boundary: str) -> int:
@@ -40,19 +49,92 @@ def flexural_mode_count(elements: int, boundary: str) -> int:
     elements : int
         Number of beam elements.
     boundary : str
-        ``"clamped-free"``, ``"clamped-clamped"`` or ``"simply-supported"``.
+        A boundary condition of :data:`piezofgm.beam.fe.BOUNDARY_ENDS`.
 
     Returns
     -------
     int
-        ``2 (elements + 1)`` minus the fixed transverse unknowns.
+        ``2 (elements + 1)`` minus the transverse unknowns the two supports
+        fix (:data:`HELD_TRANSVERSE`).
 
     Examples
     --------
     >>> flexural_mode_count(8, "clamped-free"), flexural_mode_count(8, "clamped-clamped")
     (16, 14)
     """
-    return 2 * (int(elements) + 1) - _CONSTRAINED_W_DOFS[boundary]
+    return 2 * (int(elements) + 1) - sum(HELD_TRANSVERSE[s] for s in BOUNDARY_ENDS[boundary])
+
+
+def held_positions(boundary: str) -> dict[float, str]:
+    """Positions x/L where the supports of ``boundary`` hold the deflection ``w0``.
+
+    Parameters
+    ----------
+    boundary : str
+        A boundary condition of :data:`piezofgm.beam.fe.BOUNDARY_ENDS`.
+
+    Returns
+    -------
+    dict
+        ``x/L -> kind of support`` for each end whose support holds ``w0``
+        (:func:`piezofgm.beam.fe.support_dof_names`; the deflection is
+        exactly 0 there in every mode, whatever the theory).
+
+    Examples
+    --------
+    >>> held_positions("clamped-free"), held_positions("simply-supported")
+    ({0.0: 'clamped'}, {0.0: 'pinned', 1.0: 'roller'})
+    """
+    return {x: s for x, s in zip((0.0, 1.0), BOUNDARY_ENDS[boundary])
+            if all("w0" in support_dof_names(s, theory) for theory in THEORIES)}
+
+
+def layers_move_no_mode(config: Mapping) -> bool:
+    """Whether the supports hold every DOF the full-length piezo layers act on.
+
+    The actuator's load and the sensor's charge are the layer's strain
+    integral ``int_0^L (e0 + <z> k1 + <z^3> k3) dx``, which depends only on
+    ``u0``, ``phi`` and ``dw0/dx`` at the two ends (the strains are
+    derivatives). If the supports hold all of them that carry weight
+    (``clamped-clamped``), the integral vanishes on every admissible
+    displacement: the actuator and the sensor have zero gain on every mode.
+    The layers' element vectors (:func:`piezofgm.beam.fe.element_strain_resultant`)
+    are tested on one element spanning the beam (the integral is exact and
+    the same on any mesh), without assembling the model.
+
+    Parameters
+    ----------
+    config : mapping
+        A complete configuration that passed the schema.
+
+    Returns
+    -------
+    bool
+        True if the actuator and sensor vectors vanish on the free DOFs
+        (to 1e-9 of their size).
+
+    Examples
+    --------
+    >>> from piezofgm.config import resolve_config
+    >>> layers_move_no_mode(resolve_config({"beam": {"boundary": "clamped-clamped"}}))
+    True
+    >>> layers_move_no_mode(resolve_config({"beam": {"boundary": "simply-supported"}}))
+    False
+    """
+    from piezofgm.beam.fe import dof_names, element_strain_resultant, theory_c1
+    from piezofgm.beam.piezo import PiezoLayers, thickness_means
+
+    beam = config["beam"]
+    theory, h = beam["theory"], float(beam["thickness"])
+    layers = PiezoLayers.from_mapping(config["piezo"])
+    free = np.array([name not in support_dof_names(support, theory)
+                     for support in BOUNDARY_ENDS[beam["boundary"]] for name in dof_names(theory)])
+    for z1, z2 in (layers.actuator_span(h), layers.sensor_span(h)):
+        g = element_strain_resultant(float(beam["length"]), theory, theory_c1(theory, h),
+                                     *thickness_means(z1, z2))
+        if np.linalg.norm(g[free]) > 1e-9 * np.linalg.norm(g):
+            return False
+    return True
 
 
 def _names(values: Iterable[float]) -> str:
@@ -120,6 +202,42 @@ def _mode_counts(config: Mapping) -> Problems:
     return out
 
 
+def _supports_and_gains(config: Mapping) -> Problems:
+    """Loads and output where the beam can move; actuator and sensor that reach the modes."""
+    boundary = config["beam"]["boundary"]
+    held = held_positions(boundary)
+    out = []
+    lo = "<" if 0.0 in held else "<="
+    hi = "<" if 1.0 in held else "<="
+    for key, what in (("disturbance_position", "the force does no work (the disturbance gain b_force is "
+                                               "0 on every mode)"),
+                      ("output_position", "the output y is 0 whatever the beam does (c_output is 0 on "
+                                          "every mode)")):
+        x = float(config["loads"][key])
+        if x in held:
+            end = "x = 0" if x == 0.0 else "x = L"
+            out.append((f"loads.{key}", f"= {x:g} is the end {end}, where {_SUPPORT_WORDS[held[x]]} of "
+                                        f"beam.boundary = {boundary} holds the deflection, so {what}; "
+                                        f"put it where the beam moves, 0 {lo} x/L {hi} 1"))
+    pz = config["piezo"]
+    if not pz["enabled"]:
+        return out
+    if pz["e31"] == 0:
+        out.append(("piezo.e31", "is 0: the actuator and the sensor have zero gain on every mode "
+                                 "(the control stages need e31 != 0)"))
+    elif layers_move_no_mode(config):
+        offered = schema()["properties"]["beam"]["properties"]["boundary"]["enum"]
+        usable = [b for b in offered if b != boundary
+                  and not layers_move_no_mode(merge_config(config, {"beam": {"boundary": b}}))]
+        out.append(("beam.boundary", f"= {boundary} holds every DOF the full-length piezo layers act on "
+                                     "(u0, phi and dw0/dx at both ends): the actuator and the sensor have "
+                                     "zero gain on every mode, so the control stages (control.n_values) "
+                                     "cannot act on the beam; "
+                                     + (f"use {' or '.join(usable)}" if usable else "no boundary the schema "
+                                        "offers leaves them a mode")))
+    return out
+
+
 def _ranges_and_stages(config: Mapping) -> Problems:
     """Grids whose ends are reversed, undamped controlled modes, control without layers."""
     out = []
@@ -170,7 +288,8 @@ def pipeline_problems(config: Mapping) -> Problems:
     >>> pipeline_problems(resolve_config({"piezo": {"enabled": False}}))[0][0]
     'piezo.enabled'
     """
-    return _repeated_n(config) + _nested_n(config) + _mode_counts(config) + _ranges_and_stages(config)
+    return (_repeated_n(config) + _nested_n(config) + _mode_counts(config) + _supports_and_gains(config)
+            + _ranges_and_stages(config))
 
 
 def check_pipeline_config(config: Mapping) -> dict:
@@ -214,3 +333,52 @@ def check_pipeline_config(config: Mapping) -> dict:
     raise_problems(pipeline_problems(valid))
     scenario_configs(valid)
     return valid
+
+
+def _sizes(cfg: Mapping) -> str:
+    mc = cfg["montecarlo"]
+    return (f"controllers at n = {_names(cfg['control']['n_values'])}, Monte Carlo {mc['samples']} samples "
+            f"and {mc['material_samples']} material samples per n")
+
+
+def run_plan(config: Mapping) -> str:
+    """What a run of the workflow with a checked configuration builds, in a few lines.
+
+    Parameters
+    ----------
+    config : mapping
+        A configuration that passed :func:`check_pipeline_config`.
+
+    Returns
+    -------
+    str
+        The paper case's n values (modal artifacts, Table 1, controllers)
+        and Monte Carlo sizes, and the scenarios ``study.scenarios`` selects
+        (how many of how many, with their sizes), as ``piezofgm
+        check-config`` prints them.
+
+    Examples
+    --------
+    >>> from piezofgm.config import merge_config, resolve_config
+    >>> cfg = merge_config(resolve_config(), {"study": {"scenarios": "none"}})
+    >>> print(run_plan(cfg))
+    the run builds:
+      paper case: modal artifacts at n = [0, 0.5, 2, 3, 5, 50, 300, 10000], Table 1 at n = [0, 0.5, 5, 50, 10000], controllers at n = [2, 3, 5, 50, 300], Monte Carlo 1000 samples and 200 material samples per n
+      scenarios: 0 of 17 (study.scenarios: none)
+    """
+    from piezofgm.studies.scenarios import expand_scenarios, scenario_configs
+
+    chosen = (config.get("study") or {}).get("scenarios", "all")
+    every = len(expand_scenarios(merge_config(config, {"study": {"scenarios": "all"}}))) - 1
+    configs = scenario_configs(config)
+    lines = ["the run builds:",
+             f"  paper case: modal artifacts at n = {_names(config['modal']['n_values'])}, Table 1 at "
+             f"n = {_names(config['table1']['n_values'])}, {_sizes(config)}",
+             f"  scenarios: {len(configs)} of {every} (study.scenarios: "
+             f"{chosen if isinstance(chosen, str) else ', '.join(chosen)})"]
+    groups: dict[str, list[str]] = {}
+    for name, cfg in configs.items():
+        groups.setdefault(_sizes(cfg), []).append(name)
+    for sizes, names in groups.items():
+        lines.append(f"    {len(names)} with {sizes}")
+    return "\n".join(lines)

@@ -46,7 +46,7 @@ scenario_defaults:
   control: {n_values: [2.0], on_infeasible: record}
 scenarios:
   uniform_low:
-    damping: {method: uniform, ratio: 0.005}   # at 0.2 % the robust LMI is infeasible (no controller)
+    damping: {method: uniform, ratio: 0.005}   # at 0.2 % the search finds no robust controller
     control: {effort_weight: 1.0e-8}
   same:
     damping: {method: modal_ratios}

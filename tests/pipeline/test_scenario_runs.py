@@ -134,3 +134,35 @@ def test_a_scenario_with_other_damping_gives_other_artifacts(tiny_run):
     a = xr.load_dataset(tiny_run / LOW / "modal" / "modal_n2.nc")
     b = xr.load_dataset(tiny_run / "results" / "modal" / "modal_n2.nc")
     assert not a.equals(b)
+
+
+def _no_robust_controller(c):
+    # 30 % frequency uncertainty with the paper's scalar multiplier: Parrott's bound
+    # on the uncertainty channels exceeds one, so the design is proven infeasible
+    same = c["scenarios"]["same"]
+    same.setdefault("reduction", {})["uncertainty"] = {"frequency": 0.3}
+    same.setdefault("control", {})["robust"] = {"multiplier": "scalar"}
+
+
+def test_an_edit_that_leaves_a_design_without_controller_takes_effect_in_one_run(tiny_run, tmp_path):
+    # The tables and the stability boundary depend on the synthesis artifacts, so that
+    # Snakemake plans them again when the synthesis checkpoint rewrites one: one run
+    # after the edit gives the tables of a scope without controllers, and one run after
+    # the edit is undone gives those of the controllers again.
+    wd = copy_run(tiny_run, tmp_path / "wf")
+    old = edit_config(wd, _no_robust_controller)
+    run_snakemake(wd, "--cores", "2")
+    record = xr.load_dataset(wd / SAME / "synthesis" / "robust_n2.nc")
+    assert int(record["feasible"]) == 0 and record.attrs["outcome"] == "infeasible", record.attrs
+    claims = {r["claim"]: r for r in _csv_rows(wd / SAME / "tables" / "claims.csv")}
+    cert = claims["robust controller certified (LMI search), n = 2"]
+    assert cert["holds"] == "False" and cert["metric"].startswith("no controller exists (proof)"), cert
+    rows = [r for r in _csv_rows(wd / "results" / "tables" / "assumptions.csv") if r["scenario"] == "same"]
+    stab = [r for r in rows if r["claim"].startswith("robust controller stabilises the full model")]
+    assert stab and all(r["holds"] == "" and "robust synthesis infeasible" in r["metric"] for r in stab), stab
+    assert planned_job_list(wd) == []
+    write_config(wd, old)
+    run_snakemake(wd, "--cores", "2")
+    assert _csv_rows(wd / SAME / "tables" / "claims.csv") == _csv_rows(tiny_run / SAME / "tables" / "claims.csv")
+    assert _csv_rows(wd / "results" / "tables" / "assumptions.csv") == _csv_rows(
+        tiny_run / "results" / "tables" / "assumptions.csv")

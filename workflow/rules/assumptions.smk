@@ -39,6 +39,7 @@ rule stability_boundary:
         stability=lambda wildcards: [
             stability_artifact(s) for s in MAP_SCENARIOS if map_feasible(s)
         ],
+        synthesis=map_records,
     output:
         figures=captioned_figure("stability_boundary", "Assumptions"),
         caption=caption_file("stability_boundary"),

@@ -33,6 +33,18 @@ def map_feasible(name):
     return True if check is None else check(scope_of(name))
 
 
+def map_records(wildcards):
+    """The synthesis artifacts of every scenario of the map (none in a workflow
+    without the scenario rules): an input of the jobs that ask map_feasible, so
+    that a rerun of the synthesis checkpoint plans them again."""
+    records = globals().get("scope_records")
+    if records is None:
+        return []
+    for s in MAP_SCENARIOS:
+        map_feasible(s)  # waits for the checkpoint where an artifact is missing
+    return [f for s in MAP_SCENARIOS for f in records(scope_of(s))]
+
+
 def claims_of(name):
     """The claims table of a scenario."""
     return f"{scope_of(name)}/tables/claims.csv"

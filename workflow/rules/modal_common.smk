@@ -208,17 +208,16 @@ def scope_feasible(scope):
             path = Path(f"{scope}/synthesis/{kind}_n{n}.nc")
             if not path.exists() and workflow.remote_exec:
                 # a job run on its own (cluster, sandbox) holds the records only
-                # where the main process declared them, i.e. for a scope without
-                # controllers (synthesis_records); the checkpoint would rebuild
-                # the scope's designs inside the job
+                # where the main process declared them (synthesis_records); the
+                # checkpoint would rebuild the scope's designs inside the job
                 continue
             if (
                 not path.exists()
             ):  # wait for the checkpoint (the DAG is re-evaluated then)
                 path = checkpoints.synthesis.get(scope=scope, kind=kind, n=n).output[0]
             # an existing record is read as it is, so that a dry run after an edit shows
-            # every job downstream (an edit that makes a feasible design infeasible, or
-            # the reverse, takes effect in the run after the one rebuilding it)
+            # every job downstream; the jobs that ask (tables, stability_boundary) depend
+            # on the records, so that a rerun of the checkpoint plans them again
             if not record_feasible(path):
                 return False
     return True
@@ -242,12 +241,20 @@ def tables_input(stage):
     return files
 
 
-def synthesis_records(wc):
-    """The synthesis records of a scope without controllers (its tables' only input)."""
-    if scope_feasible(wc):
-        return []
+def scope_records(scope):
+    """The synthesis artifacts (controllers or records) of every design of a scope."""
     return [
-        f"{wc.scope}/synthesis/{kind}_n{n}.nc"
-        for n in scope_n(wc.scope)
+        f"{scope}/synthesis/{kind}_n{n}.nc"
+        for n in scope_n(scope)
         for kind in ("nominal", "robust")
     ]
+
+
+def synthesis_records(wc):
+    """The synthesis artifacts of a scope, an input of its tables whether or not its
+    designs have controllers: a job that depends on the synthesis checkpoint is
+    planned again when the checkpoint rewrites an artifact, so that an edit which
+    makes a design infeasible (or the reverse) takes effect in the same run. A
+    scope without controllers has its tables made from these alone."""
+    scope_feasible(wc)  # waits for the checkpoint where an artifact is missing
+    return scope_records(wc.scope)

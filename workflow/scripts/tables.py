@@ -9,6 +9,7 @@ from captions import write_caption
 from piezofgm.io import artifacts
 from piezofgm.studies.captions import caption_values
 from piezofgm.studies.scenarios import infeasible_tables
+from piezofgm.studies.synthesis_records import is_feasible
 from piezofgm.studies.tables import tables
 
 
@@ -21,8 +22,10 @@ def main(snakemake):
     params = pipeline_io.params_dict(snakemake)
     templates = params.pop("caption_templates")
     out = snakemake.output
-    if len(snakemake.input.synthesis) > 0:  # a scope whose designs found no verified controller
-        comparison, claims = infeasible_tables([xr.load_dataset(f) for f in snakemake.input.synthesis])
+    records = [xr.load_dataset(f) for f in snakemake.input.synthesis]
+    feasible = all(is_feasible(ds) for ds in records)
+    if not feasible:  # a scope whose designs found no verified controller
+        comparison, claims = infeasible_tables(records)
     else:
         inputs = {key: [xr.load_dataset(f) for f in snakemake.input[key]]
                   for key in ("closedloop", "montecarlo", "margins", "lqr")}
@@ -37,7 +40,7 @@ def main(snakemake):
                               columns=table.columns)
     for item, key, path in (("control_comparison", "comparison", out.comparison_caption),
                             ("claims", "claims", out.claims_caption)):
-        if len(snakemake.input.synthesis) > 0:
+        if not feasible:
             with artifacts.atomic_path(path) as tmp, open(tmp, "w") as fh:
                 fh.write(NO_COMPARISON)
         else:

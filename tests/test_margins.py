@@ -13,7 +13,7 @@ from piezofgm.models import lft
 from piezofgm.models.interconnect import upper_lft_data
 from piezofgm.models.statespace import modal_state_space
 from piezofgm.models.uncertainty import UncertaintyBlock
-from piezofgm.robustness import margins, mu
+from piezofgm.robustness import axis, margins, mu
 from piezofgm.robustness import montecarlo as mc
 
 GRID = np.logspace(-1, 1.5, 25)
@@ -41,19 +41,75 @@ def test_damping_uncertainty_margin():
     assert res.destabilizing_scale >= res.guaranteed_margin
 
 
-@pytest.mark.parametrize("k_min_factor", [0.5, 1.0, 1.7])
-def test_search_started_above_the_true_margin_bisects_down_to_it(k_min_factor):
-    """The search starts at the margin certified on the grid; if the grid missed the peak (the
-    certified value is too high), the directions unstable at the first scan point are bisected
-    from 0 and the search still returns the true k_m = 1 / r of the damping-uncertain mode."""
+@pytest.mark.parametrize("floor_factor", [0.5, 1.0, 1.7])
+def test_search_scans_from_zero_whatever_floor_it_is_given(floor_factor):
+    """The structured directions are scanned upward from zero, not from the ``floor`` (a margin
+    believed proven): given a floor above the true k_m = 1 / r of the damping-uncertain mode (a
+    wrong guarantee), the search still returns k_m, below it, so the stage's check can fire."""
     w0, z0, r = 3.0, 0.05, 0.5
     unc = lft.modal_lft([w0], [z0], [0.0], [1.0], [1.0], [0.0], 0.0, r)
     cl = margins.uncertain_closed_loop(unc.M, unc.n_delta, state_feedback=np.zeros(2))
     exact = 1.0 / r
     scale, delta = margins.destabilizing_search(cl, blocks_of(unc), k_max=3.0 * exact, samples=20,
-                                                k_min=k_min_factor * exact)
+                                                floor=floor_factor * exact)
     assert scale == pytest.approx(exact, rel=1e-6)
     assert abs(delta[0]) == pytest.approx(exact, rel=1e-6)
+
+
+def _interval_unstable_loop():
+    """x' = (-1 + 3 d - d^2) x as an LFT in a repeated real scalar d (block of size 2):
+    z1 = x, z2 = w1, w = d z, x' = -x + 3 w1 - w2. Unstable exactly for d in
+    ((3 - sqrt 5) / 2, (3 + sqrt 5) / 2), stable again above: k_m = (3 - sqrt 5) / 2, lost at s = 0."""
+    A = [[-1.0]]
+    B = [[3.0, -1.0]]
+    C = [[1.0], [0.0]]
+    D = [[0.0, 0.0], [1.0, 0.0]]
+    return control.ss(A, B, C, D), [UncertaintyBlock("real", 2, repeated=True)]
+
+
+def test_a_ray_unstable_on_an_interval_only_is_found_from_zero():
+    """The old scan started at a mu estimate and stepped over rays unstable on an interval only;
+    scanned from zero, the first crossing (closed form) is found, and the guarantee lies below it."""
+    sys, blocks = _interval_unstable_loop()
+    exact = (3.0 - np.sqrt(5.0)) / 2.0
+    # a floor (start of the random directions, lower end of the polish) above the whole interval
+    scale, delta = margins.destabilizing_search(sys, blocks, k_max=10.0, samples=10, floor=3.0)
+    assert scale == pytest.approx(exact, rel=1e-6) and delta[0] > 0
+    res = margins.robust_stability_margin(sys, blocks, GRID, search_k_max=10.0, search_samples=10)
+    assert res.guaranteed_margin <= exact
+    assert res.destabilizing_scale == pytest.approx(exact, rel=1e-6)
+    assert res.info["gap"] == pytest.approx(res.destabilizing_scale / res.guaranteed_margin)
+
+
+def test_the_guarantee_holds_between_grid_points():
+    """The damping-uncertain mode's mu peaks at w0 = 3 (M(j w0) = -r is real; elsewhere real mu of a
+    scalar is 0): a grid that misses w0 sees no peak at all. Without the destabilising search (whose
+    crossing frequency used to put w0 on the grid) the guarantee must still be below the exact
+    k_m = 1 / r, i.e. proven between the grid points, and close to it (the proof raises the level)."""
+    w0, z0, r = 3.0, 0.05, 0.5
+    unc = lft.modal_lft([w0], [z0], [0.0], [1.0], [1.0], [0.0], 0.0, r)
+    cl = margins.uncertain_closed_loop(unc.M, unc.n_delta, state_feedback=np.zeros(2))
+    grid = np.geomspace(0.1, 30.0, 40)
+    assert np.min(np.abs(grid - w0)) > 0.05
+    res = margins.robust_stability_margin(cl, blocks_of(unc), grid, search_k_max=None, refine_points=0,
+                                          add_pole_frequencies=False)
+    exact = 1.0 / r
+    assert res.info["grid_peak"] < 0.9 * r        # the samples alone would promise more than 1 / r
+    assert res.guaranteed_margin <= exact
+    assert res.guaranteed_margin >= 0.99 * exact
+
+
+def test_hamiltonian_crossings_are_where_the_gain_equals_the_level():
+    """With D = I, G = 0 the Popov function of a SISO M is |M|^2 - beta^2: its crossings are where
+    |M(j w)| = beta, in closed form for M = 1 / (s^2 + 2 z s + 1): (1 - w^2)^2 + 4 z^2 w^2 = 1 / beta^2."""
+    z, beta = 0.05, 4.0
+    form = axis.pole_residue_form([[0.0, 1.0], [-1.0, -2 * z]], [[0.0], [1.0]], [[1.0, 0.0]], [[0.0]])
+    cuts = axis.crossings(form, beta, np.eye(1, dtype=complex), np.zeros((1, 1), dtype=complex), 0.0)
+    # u = w^2: u^2 - (2 - 4 z^2) u + 1 - 1 / beta^2 = 0
+    u = np.roots([1.0, -(2 - 4 * z**2), 1.0 - 1.0 / beta**2])
+    np.testing.assert_allclose(np.sort(cuts), np.sort(np.sqrt(u.real)), rtol=1e-8)
+    cert = axis.certify_level(form, [("complex", 1)], 2.0)  # peak 1 / (2 z sqrt(1 - z^2)) = 10.01
+    assert 1.0 / (2 * z * np.sqrt(1 - z**2)) <= cert.level <= 1.0 / (2 * z * np.sqrt(1 - z**2)) * 1.01
 
 
 def test_frequency_uncertainty_margin_with_feedback():

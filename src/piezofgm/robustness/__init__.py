@@ -4,5 +4,6 @@ Modules
 -------
 montecarlo  sampled modal and material perturbations, batched closed-loop evaluation
 mu          certified upper bounds of the structured singular value
+axis        a mu bound proven on the whole frequency axis (interval certificates)
 margins     guaranteed stability margins and destabilising searches
 """

@@ -13,20 +13,23 @@ An upper bound of the structured singular value gives a *guaranteed* margin
 
 Upper bound
 -----------
-The D-G scaling bound of :mod:`piezofgm.robustness.mu`, every certificate
-verified by an independent eigenvalue computation.
+The D-G scaling bound of :mod:`piezofgm.robustness.mu` (every certificate
+verified by an independent eigenvalue computation) on a frequency grid gives
+a candidate level; :func:`piezofgm.robustness.axis.certify_level` proves a
+level at *every* frequency of ``[0, inf]`` (raising the candidate where the
+grid missed a peak): finitely many scalings, each valid on intervals found
+exactly from the imaginary eigenvalues of a Hamiltonian matrix, cover the
+whole axis. The guaranteed margin is ``1 / level``; it holds between the
+grid points too.
 
 Lower bound of the margin's upper end
 -------------------------------------
 :func:`destabilizing_search` closes the LFT with ``k d`` for many directions
-``d`` (all vertices of the box and random points on its surface) and finds
-by bisection the smallest ``k`` that makes the loop unstable: a perturbation
-of size ``k`` exists that destabilises, so ``k_m <= k``.
-
-Both bounds are evaluated on a frequency grid (refined around the peak, with
-the nominal pole frequencies and the frequency where the destabilising
-perturbation found crosses the imaginary axis); the guarantee holds on the
-grid, as with MATLAB's ``robstab`` on a frequency grid.
+``d`` (the vertices of the box, points on its edges, random points on its
+surface), scans ``k`` upward from zero, bisects the first crossings and
+polishes the best direction locally: a perturbation of size ``k`` exists
+that destabilises, so ``k_m <= k``. The scan does not start at the
+guarantee, so a destabilising scale below it (a contradiction) can be found.
 """
 
 from __future__ import annotations
@@ -42,6 +45,7 @@ from piezofgm.models import simulation
 from piezofgm.models.interconnect import lower_lft_data, upper_lft_data
 from piezofgm.models.statespace import feedback_plant_data
 from piezofgm.models.uncertainty import UncertaintyStructure
+from piezofgm.robustness.axis import certify_level, pole_residue_form
 from piezofgm.robustness.mu import mu_peak_bound, regularize, structure_of
 
 __all__ = [
@@ -155,20 +159,135 @@ def _closed_state_matrices(A: NDArray, B1: NDArray, C1: NDArray, D11: NDArray,
     return upper_lft_data(A, B1, C1, D11, Dl, vals.shape[1])[0]
 
 
+def _fast_loop(A: NDArray, B1: NDArray, C1: NDArray, keep_rtol: float = 1e-12) -> tuple[NDArray, NDArray, NDArray]:
+    """A real modal realisation of the channels' model without its negligible poles (for scanning only).
+
+    ``T^-1 A T`` is block diagonal (``T``: the real and imaginary parts of
+    the eigenvectors), and the blocks of the poles whose term
+    ``|C1 v| |w B1| / |Re lambda|`` is at most ``keep_rtol`` of the largest
+    are cut out (a modal truncation; a pair is kept whole). A perturbation
+    found unstable on this model is checked on the full loop before it is
+    reported.
+    """
+    lam, V = np.linalg.eig(A)
+    W = np.linalg.solve(V, np.eye(A.shape[0]))
+    size = np.linalg.norm(C1 @ V, axis=0) * np.linalg.norm(W @ B1, axis=1) / np.abs(lam.real)
+    keep = size > keep_rtol * size.max(initial=0.0)
+    cols, kept, seen = [], [], np.zeros(lam.size, bool)
+    for i in range(lam.size):
+        if seen[i]:
+            continue
+        if abs(lam[i].imag) > 1e-12 * abs(lam[i]):
+            j = int(np.argmin(np.abs(lam - lam[i].conj()) + np.where(np.arange(lam.size) == i, np.inf, 0.0)))
+            seen[[i, j]] = True
+            kept += [keep[i] or keep[j]] * 2
+            cols += [V[:, i].real, V[:, i].imag]
+        else:
+            seen[i] = True
+            kept.append(keep[i])
+            cols.append(V[:, i].real)
+    T = np.column_stack(cols)
+    k = np.array(kept)
+    Am = np.linalg.solve(T, A @ T)
+    return Am[np.ix_(k, k)], np.linalg.solve(T, B1)[k], (C1 @ T)[:, k]
+
+
+def _search_directions(nb: int, real: NDArray, samples: int, rng: np.random.Generator, max_vertices: int,
+                       extra: NDArray | None) -> tuple[NDArray, NDArray]:
+    """Directions on the unit box's surface: the structured ones and random ones.
+
+    Structured: the vertices, points on the edges (one coordinate free, at
+    -1/2, 0, 1/2) and the given ``extra``; random: ``samples`` uniform points
+    of the surface.
+    """
+    def norm(d):
+        d = np.atleast_2d(np.asarray(d, dtype=float)) * real[None, :]
+        d = d[np.abs(d).max(axis=1) > 0]
+        return np.unique(np.round(d / np.abs(d).max(axis=1, keepdims=True), 12), axis=0)
+
+    dirs = [np.zeros((0, nb))]
+    if 2**nb <= max_vertices:
+        vert = np.array(np.meshgrid(*[[-1.0, 1.0]] * nb, indexing="ij")).reshape(nb, -1).T
+        dirs.append(vert)
+        for i in range(nb):
+            for t in (-0.5, 0.0, 0.5):
+                e = vert[vert[:, i] > 0].copy()
+                e[:, i] = t
+                dirs.append(e)
+    if extra is not None and np.size(extra):
+        dirs.append(np.atleast_2d(np.asarray(extra, dtype=float)))
+    d = rng.uniform(-1.0, 1.0, size=(int(samples), nb))
+    face = rng.integers(0, nb, size=int(samples))
+    rows = np.arange(int(samples))
+    d[rows, face] = np.where(d[rows, face] >= 0, 1.0, -1.0)
+    return norm(np.vstack(dirs)), norm(d) if samples else np.zeros((0, nb))
+
+
+def _bisect(unstable, a: NDArray, b: NDArray, dd: NDArray, iterations: int) -> tuple[NDArray, NDArray]:
+    """Bisection of ``[a, b]`` (stable at ``a``, unstable at ``b``) for each direction, batched."""
+    a, b = a.copy(), b.copy()
+    for _ in range(int(iterations)):
+        mid = 0.5 * (a + b)
+        u = unstable(mid, dd)
+        b = np.where(u, mid, b)
+        a = np.where(u, a, mid)
+    return a, b
+
+
+def _polish(unstable, d: NDArray, b: float, floor: float, iterations: int) -> tuple[NDArray, float]:
+    """Pattern search on the direction: move one coordinate at a time while the first crossing drops.
+
+    A move is kept if the loop is unstable at the current best scale in the
+    new direction; its crossing is then bisected in ``[floor, b]``.
+    """
+    nb = d.size
+    for h in (0.5, 0.2, 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001):
+        for _ in range(8):
+            moves = np.repeat(d[None], 2 * nb, axis=0)
+            moves[np.arange(2 * nb), np.tile(np.arange(nb), 2)] += np.repeat([h, -h], nb)
+            moves = np.clip(moves, -1.0, 1.0)
+            moves = moves[np.abs(moves).max(axis=1) > 0]
+            moves /= np.abs(moves).max(axis=1, keepdims=True)
+            moves = moves[np.abs(moves - d[None]).max(axis=1) > 0]
+            if moves.shape[0] == 0:
+                break
+            u = unstable(np.full(moves.shape[0], b), moves)
+            if not u.any():
+                break
+            mv = moves[u]
+            _, hi = _bisect(unstable, np.full(mv.shape[0], floor), np.full(mv.shape[0], b), mv, iterations)
+            j = int(np.argmin(hi))
+            if hi[j] >= b * (1.0 - 1e-9):
+                break
+            d, b = mv[j], float(hi[j])
+    return d, b
+
+
 def destabilizing_search(
     sys: control.StateSpace,
     blocks: Sequence,
     *,
     k_max: float,
-    samples: int = 2000,
+    samples: int = 200,
     rng: np.random.Generator | None = None,
-    scan_points: int = 24,
-    iterations: int = 30,
+    scan_points: int = 40,
+    iterations: int = 40,
     max_vertices: int = 4096,
-    refine_best: int = 16,
-    k_min: float | None = None,
+    refine_best: int = 8,
+    directions: ArrayLike | None = None,
+    floor: float = 0.0,
 ) -> tuple[float, NDArray[np.float64] | None]:
-    """Smallest destabilising real perturbation found by a directional search.
+    """Smallest destabilising real perturbation found by ray scans from zero, bisection and a local polish.
+
+    Each direction ``d`` (the vertices of the unit box, points on its edges,
+    ``directions`` and random points of its surface) is scanned upward from
+    zero, ``k d`` for ``k`` on a log grid from ``k_max / 1000`` to ``k_max``;
+    the first unstable scan point of a direction brackets its first crossing
+    with the last stable one, and the ``refine_best`` earliest are bisected.
+    The best is then polished by a pattern search on the direction. The scans
+    use a real modal realisation without the poles the uncertainty channels
+    do not see (:func:`_fast_loop`); the perturbation returned is checked
+    unstable on the full loop.
 
     Parameters
     ----------
@@ -181,30 +300,29 @@ def destabilizing_search(
     k_max : float
         Largest scale examined (e.g. where a modal parameter would change sign).
     samples : int, optional
-        Random directions on the surface of the unit box (besides the vertices).
+        Random directions on the surface of the unit box.
     rng : numpy.random.Generator, optional
         Generator of the random directions (default seeded 0).
     scan_points, iterations : int, optional
-        Points of the log-spaced scan in ``k`` (from ``k_min``, default
-        ``k_max / 1000``, to ``k_max``) and bisection steps.
+        Points of the scan and bisection steps.
     max_vertices : int, optional
-        All ``2^nblocks`` vertices are tried if there are at most this many.
+        Vertices and edges are tried if there are at most this many vertices.
     refine_best : int, optional
-        The bisection refines the directions that destabilise earliest in
-        the scan (this many).
-    k_min : float, optional
-        Start of the scan (e.g. the guaranteed margin: nothing smaller can
-        destabilise).
+        Directions bisected (those unstable earliest in the scan).
+    directions : array_like, optional
+        Further directions, shape ``(nd, nblocks)``.
+    floor : float, optional
+        A scale known to be stable in every direction (e.g. a proven margin):
+        the lower end of the polish's bisections. The scans do not use it.
 
     Returns
     -------
     scale : float
-        Smallest destabilising ``max |delta|`` (inf if none up to ``k_max``).
+        Smallest destabilising ``max |delta|`` found (inf if none up to ``k_max``).
     delta : ndarray or None
         The destabilising per-block deltas.
     """
     bl = structure_of(blocks)
-    nb = len(bl)
     q = bl.n_channels
     rng = np.random.default_rng(0) if rng is None else rng
     A = np.asarray(sys.A, float)
@@ -212,56 +330,80 @@ def destabilizing_search(
     C1 = np.asarray(sys.C, float)[:q]
     D11 = np.asarray(sys.D, float)[:q, :q]
     real = np.array([b.kind == "real" for b in bl])
-    dirs = []
-    if 2**nb <= max_vertices:
-        grid = np.array(np.meshgrid(*[[-1.0, 1.0]] * nb, indexing="ij")).reshape(nb, -1).T
-        dirs.append(grid)
-    d = rng.uniform(-1.0, 1.0, size=(int(samples), nb))
-    face = rng.integers(0, nb, size=int(samples))
-    d[np.arange(int(samples)), face] = np.sign(d[np.arange(int(samples)), face]) + (d[np.arange(int(samples)), face] == 0)
-    dirs.append(d)
-    dirs = np.vstack(dirs) * real[None, :]
-    dirs = dirs[np.abs(dirs).max(axis=1) > 0]
+    structured, rand = _search_directions(len(bl), real, samples, rng, max_vertices, directions)
+    dirs = np.vstack([structured, rand])
+    start = np.concatenate([np.zeros(structured.shape[0]), np.full(rand.shape[0], float(floor))])
+    Af, Bf, Cf = _fast_loop(A, B1, C1, keep_rtol=1e-6)
 
-    def unstable(scales: NDArray, dd: NDArray) -> NDArray:
-        # eigenvalues of the irreducible diagonal blocks: a state feedback on the reduced modes
-        # leaves the truncated modes in blocks of their own, and only the reduced block is solved
-        Acl = _closed_state_matrices(A, B1, C1, D11, bl, dd * scales[:, None])
-        return simulation.spectral_abscissa_batch(Acl) >= 0
+    def unstable_on(Am, Bm, Cm):
+        def unstable(scales: NDArray, dd: NDArray) -> NDArray:
+            if dd.shape[0] == 0:
+                return np.zeros(0, dtype=bool)
+            Acl = _closed_state_matrices(Am, Bm, Cm, D11, bl, dd * np.asarray(scales)[:, None])
+            return simulation.spectral_abscissa_batch(Acl) >= 0
+        return unstable
 
-    k_lo = float(k_max) * 1e-3 if k_min is None else max(float(k_min), 1e-12)
-    ks = np.geomspace(k_lo, float(k_max), int(scan_points))
+    fast, full = unstable_on(Af, Bf, Cf), unstable_on(A, B1, C1)
+    ks = float(k_max) * np.geomspace(1e-3, 1.0, int(scan_points))
+    if 0 < floor < k_max:
+        ks = np.unique(np.concatenate([ks, [floor], floor * (1.0 + np.geomspace(1e-3, 0.3, 12))]))
+        ks = ks[ks <= k_max]
     first = np.full(dirs.shape[0], np.inf)
     lo = np.zeros(dirs.shape[0])
-    for k in ks:  # scan (batched over the directions not yet destabilised)
-        todo = ~np.isfinite(first)
-        # the refined directions are the earliest destabilised: once there are refine_best of
-        # them, directions destabilised later in the scan cannot be among them
-        if not todo.any() or np.count_nonzero(~todo) >= int(refine_best):
+    for k in ks:  # upward, each direction until its first unstable point
+        todo = ~np.isfinite(first) & (start <= k)
+        # the directions bisected are the refine_best earliest: once that many are unstable,
+        # the directions unstable later in the scan cannot be among them
+        if np.count_nonzero(np.isfinite(first)) >= int(refine_best) or not todo.any():
             break
         u = np.zeros(dirs.shape[0], dtype=bool)
-        u[todo] = unstable(np.full(todo.sum(), k), dirs[todo])
+        u[todo] = fast(np.full(todo.sum(), k), dirs[todo])
         first[u] = k
         lo[todo & ~u] = k
-    hit = np.isfinite(first)
-    if not hit.any():
+    hit = np.flatnonzero(np.isfinite(first))
+    if hit.size == 0:
         return np.inf, None
-    # refine the most promising directions only
-    idx = np.flatnonzero(hit)
-    idx = idx[np.argsort(first[idx], kind="stable")[: int(refine_best)]]
-    a, b = lo[idx], first[idx]
-    dd = dirs[idx]
-    live = np.ones(a.size, dtype=bool)
-    for _ in range(int(iterations)):
-        # a direction stable up to a scale another destabilises at cannot be the smallest
-        live &= a < b.min()
-        i = np.flatnonzero(live)
-        mid = 0.5 * (a[i] + b[i])
-        u = unstable(mid, dd[i])
-        b[i] = np.where(u, mid, b[i])
-        a[i] = np.where(u, a[i], mid)
+    idx = hit[np.argsort(first[hit], kind="stable")[: int(refine_best)]]
+    _, b = _bisect(fast, lo[idx], first[idx], dirs[idx], iterations)
     j = int(np.argmin(b))
-    return float(b[j]), dd[j] * b[j]
+    d, scale = _polish(fast, dirs[idx[j]], float(b[j]), min(float(floor), float(b[j])), 25)
+    return _on_full_loop(full, d, scale, ks, float(k_max), iterations)
+
+
+def _on_full_loop(full, d: NDArray, scale: float, ks: NDArray, k_max: float,
+                  iterations: int) -> tuple[float, NDArray[np.float64] | None]:
+    """The crossing near ``scale`` along ``d`` bisected on the full loop (what is reported).
+
+    The fast model leaves out poles the channels hardly see, so its crossing is
+    within a small fraction of the full loop's: a bracket of +-1e-5 is tried
+    first; failing that, the full loop is scanned along ``d``.
+    """
+    br = scale * np.array([1.0 - 1e-5, 1.0 + 1e-5])
+    u = full(br, np.repeat(d[None], 2, axis=0))
+    if u[1] and not u[0]:
+        _, b = _bisect(full, br[:1], br[1:], d[None], iterations)
+        return float(b[0]), d * float(b[0])
+    grid = np.concatenate([[0.0], ks[ks < br[0]]]) if u[0] else np.concatenate([ks[ks > br[1]], [k_max]])
+    uu = full(grid, np.repeat(d[None], grid.size, axis=0)) if grid.size else np.zeros(0, bool)
+    if u[0] and not uu.any():  # unstable below the bracket and nowhere on the scan: from the last stable point
+        lo, hi = (grid[-1] if grid.size else 0.0), br[0]
+    elif uu.any():
+        i = int(np.argmax(uu))
+        lo, hi = (grid[i - 1] if i else (0.0 if u[0] else br[1])), grid[i]
+    else:
+        return np.inf, None
+    _, b = _bisect(full, np.array([lo]), np.array([hi]), d[None], iterations)
+    return float(b[0]), d * float(b[0])
+
+
+def _regularisation_maps(bl: UncertaintyStructure, epsilon: float) -> tuple[NDArray, NDArray]:
+    """``T_out``, ``T_in`` with ``regularize(M, bl, epsilon)[0] = T_out M T_in`` (constant maps)."""
+    q = bl.n_channels
+    offs = bl.offsets
+    ridx = np.array([c for i, b in enumerate(bl) if b.kind == "real" for c in range(offs[i], offs[i + 1])], dtype=int)
+    E = np.zeros((q, ridx.size))
+    E[ridx, np.arange(ridx.size)] = 1.0
+    return np.vstack([np.eye(q), float(epsilon) * np.eye(q)[ridx]]), np.hstack([np.eye(q), E])
 
 
 def robust_stability_margin(
@@ -278,7 +420,16 @@ def robust_stability_margin(
     search_samples: int = 200,
     rng: np.random.Generator | None = None,
 ) -> MarginResult:
-    """Guaranteed robust stability margin (mu upper bound) and a destabilising bound.
+    """Guaranteed robust stability margin (mu upper bound proven on the whole axis) and a destabilising bound.
+
+    The D-G bound is first computed on the frequency grid (refined around
+    its peak); that peak is then proven, or raised until it is, at *every*
+    frequency by :func:`piezofgm.robustness.axis.certify_level` (finitely
+    many scalings whose good sets, found exactly from Hamiltonian
+    eigenvalues, cover ``[0, inf]``). ``guaranteed_margin = 1 / level``: no
+    perturbation with ``max |delta| <= margin`` makes ``I - M(j omega) Delta``
+    singular at any frequency, so none destabilises the loop (it is stable at
+    ``Delta = 0`` and its poles move continuously).
 
     Parameters
     ----------
@@ -292,23 +443,18 @@ def robust_stability_margin(
         Base frequency grid (rad/s); 0 is always added (real poles cross there).
     epsilon : float, optional
         Complex regularisation of the real blocks (:func:`regularize`): the
-        bound then covers ``(delta + epsilon delta_c)``, a superset of the real
-        box, and is continuous in frequency. Default 0: the plain real bound;
-        real mu is discontinuous where ``M`` is nearly real, and the frequency
-        at which the destabilising search puts a pole on the imaginary axis
-        (where mu peaks) is added to the grid instead. A positive epsilon
-        needs complex-block scalings of order ``1/epsilon^2`` and can make the
-        bound very conservative for lightly damped loops.
+        bound then covers ``(delta + epsilon delta_c)``, a superset of the
+        real box. Default 0: the plain real bound (the proof on the whole
+        axis does not need the regularisation's continuity).
     refine_points, refine_passes : int, optional
         Local grids around the current peak.
     rtol : float, optional
-        Relative accuracy of the peak.
+        Relative accuracy of the peak on the grid; the proof raises the level
+        by steps of ``rtol / 20``.
     add_pole_frequencies : bool, optional
         Add the imaginary parts of the nominal poles inside the grid range.
     search_k_max : float, optional
-        Run :func:`destabilizing_search` up to this scale (None: skip). The
-        frequency at which the perturbation found puts a pole on the
-        imaginary axis, and a +-3 % band around it, join the grid.
+        Run :func:`destabilizing_search` up to this scale (None: skip).
     search_samples : int, optional
         Random directions of the search.
     rng : numpy.random.Generator, optional
@@ -317,6 +463,9 @@ def robust_stability_margin(
     Returns
     -------
     MarginResult
+        ``info`` holds the grid size, the LMIs and level raises of the proof,
+        the crossing frequency of the destabilising perturbation and
+        ``gap`` (destabilising scale / guaranteed margin).
     """
     bl = structure_of(blocks)
     q = bl.n_channels
@@ -329,12 +478,18 @@ def robust_stability_margin(
         wp = np.abs(np.linalg.eigvals(A).imag)
         grid.append(wp[(wp >= w.min()) & (wp <= w.max())])
     wg = np.unique(np.concatenate(grid))
-    sub = control.ss(sys.A, np.asarray(sys.B)[:, :q], np.asarray(sys.C)[:q], np.asarray(sys.D)[:q, :q])
+    B1 = np.asarray(sys.B, float)[:, :q]
+    C1 = np.asarray(sys.C, float)[:q]
+    D11 = np.asarray(sys.D, float)[:q, :q]
+    form = pole_residue_form(A, B1, C1, D11, check_w=wg)
+    if epsilon > 0:
+        form = form.mapped(*_regularisation_maps(bl, epsilon))
+    ba = regularize(np.zeros((q, q)), bl, epsilon)[1]
+    sub = control.ss(A, B1, C1, D11)
 
     def bound_on(freqs, level=0.0):
         Mw = np.moveaxis(simulation.frequency_samples(sub, freqs), -1, 0)
-        Ma, ba = regularize(Mw, bl, epsilon)
-        return mu_peak_bound(Ma, ba, rtol=rtol, level=level)
+        return mu_peak_bound(regularize(Mw, bl, epsilon)[0], ba, rtol=rtol, level=level)
 
     def add(wg, levels, freqs, peak):
         """The bound on the new frequencies ``freqs`` (each shown below ``peak`` or raising it)."""
@@ -347,27 +502,6 @@ def robust_stability_margin(
         return wg[srt], levels[srt], max(peak, pl)
 
     peak, _, levels = bound_on(wg)
-    scale, delta, w_cross = np.inf, None, np.nan
-    if search_k_max is not None:
-        # the destabilising search starts at the margin certified so far: on the grid no smaller
-        # perturbation destabilises, and one that does all the same (the grid missed a peak; the
-        # crossing frequency below then raises it) is unstable at the first scan point and is
-        # bisected from 0. The frequency where its perturbation puts a pole on the imaginary
-        # axis is where real mu peaks (it is discontinuous there), so that frequency and a
-        # +-3 % band join the grid. 12 scan points over [k_lo, k_max] (a ray can be unstable
-        # on a short interval only, which a coarse scan steps over).
-        k_lo = min(1.0 / peak if peak > 0 else np.inf, float(search_k_max))
-        scale, delta = destabilizing_search(sys, bl, k_max=search_k_max, samples=search_samples, rng=rng,
-                                            k_min=k_lo, scan_points=12)
-        if delta is not None:
-            B1 = np.asarray(sys.B, float)[:, :q]
-            C1 = np.asarray(sys.C, float)[:q]
-            D11 = np.asarray(sys.D, float)[:q, :q]
-            Ac = _closed_state_matrices(A, B1, C1, D11, bl, delta[None, :])[0]
-            lam = np.linalg.eigvals(Ac)
-            w_cross = float(abs(lam[np.argmax(lam.real)].imag))
-            band = np.concatenate([w_cross * (1.0 + np.linspace(-0.03, 0.03, 15)), [w_cross]])
-            wg, levels, peak = add(wg, levels, band, peak)
     for _ in range(int(refine_passes) if refine_points else 0):
         k = int(np.argmax(levels))
         a, b = wg[max(k - 1, 0)], wg[min(k + 1, wg.size - 1)]
@@ -376,18 +510,32 @@ def robust_stability_margin(
             break
         wg, levels, peak = add(wg, levels, wl, peak)
     k = int(np.argmax(levels))
-    res = MarginResult(
+    grid_peak = float(levels[k])
+    cert = certify_level(form, ba, float(levels[k]), rtol=rtol, seeds=[wg[k]])
+    w_peak = float(wg[k]) if not np.isfinite(cert.w_binding) else float(cert.w_binding)
+    if np.isfinite(cert.w_binding):
+        wg, levels, _ = add(wg, levels, [cert.w_binding], peak)
+    margin = float(1.0 / cert.level) if cert.level > 0 else np.inf
+    scale, delta, w_cross = np.inf, None, np.nan
+    if search_k_max is not None:
+        scale, delta = destabilizing_search(sys, bl, k_max=search_k_max, samples=search_samples, rng=rng,
+                                            floor=min(margin, float(search_k_max)))
+        if delta is not None:
+            Ac = _closed_state_matrices(A, B1, C1, D11, bl, delta[None, :])[0]
+            lam = np.linalg.eigvals(Ac)
+            w_cross = float(abs(lam[np.argmax(lam.real)].imag))
+    return MarginResult(
         w=wg,
         mu_upper=levels,
-        mu_peak=float(levels[k]),
-        w_peak=float(wg[k]),
-        guaranteed_margin=float(1.0 / levels[k]) if levels[k] > 0 else np.inf,
-        info={"rtol": rtol, "grid_points": int(wg.size), "epsilon": float(epsilon),
-              "crossing_frequency": w_cross},
+        mu_peak=float(cert.level),
+        w_peak=w_peak,
+        guaranteed_margin=margin,
+        info={"rtol": rtol, "grid_points": int(wg.size), "epsilon": float(epsilon), "crossing_frequency": w_cross,
+              "grid_peak": grid_peak, "proof_lmis": cert.lmis, "proof_raises": cert.raises,
+              "proof_scalings": len(cert.scalings), "gap": scale / margin if margin > 0 else np.inf},
         destabilizing_scale=scale,
         destabilizing_delta=delta,
     )
-    return res
 
 
 def real_blocks_model(unc) -> tuple[control.StateSpace, UncertaintyStructure]:

@@ -32,7 +32,8 @@ from numpy.typing import ArrayLike, NDArray
 from piezofgm.models.uncertainty import UncertaintyBlock, UncertaintyStructure
 from piezofgm.synthesis.checks import CLARABEL_RETRY
 
-__all__ = ["mu_upper_bound", "mu_peak_bound", "certifies", "regularize", "structure_of"]
+__all__ = ["mu_upper_bound", "mu_peak_bound", "certifies", "regularize", "structure_of", "optimal_certificate",
+           "solver_statuses"]
 
 
 def structure_of(blocks: UncertaintyStructure | Sequence) -> UncertaintyStructure:
@@ -224,6 +225,7 @@ class _MuLMI:
         self._P = sparse.csc_matrix((nz, nz))
         self._sparse = sparse
         self._cache: list[NDArray] = []
+        self.statuses: dict[str, int] = {}
 
     def _solve(self, M: NDArray, beta: float, tol: float | None = None) -> tuple[NDArray | None, float]:
         """Coefficients ``x`` minimising the largest eigenvalue ``t`` of the LMI at ``(M, beta)``, and ``t``.
@@ -250,6 +252,7 @@ class _MuLMI:
                 setattr(settings, k, v)
             sol = clarabel.DefaultSolver(self._P, self._q, A, self._b, cones, settings).solve()
             z = np.asarray(sol.x, dtype=float)
+            self.statuses[str(sol.status)] = self.statuses.get(str(sol.status), 0) + 1
             if str(sol.status) in ("Solved", "AlmostSolved") and np.all(np.isfinite(z)):
                 return z[:-1], float(z[-1])
         return None, np.nan
@@ -346,6 +349,25 @@ class _MuLMI:
         return True, DG
 
 
+    def optimal(self, M: NDArray, beta: float) -> tuple[NDArray, NDArray] | None:
+        """Scalings of the LMI's optimum at ``(M, beta)`` if they certify ``beta`` (else :meth:`certified`'s).
+
+        The optimum makes the inequality as negative as the scalings allow,
+        which is what a certificate meant to hold on an interval needs.
+        """
+        scale = np.linalg.norm(M, 2)
+        if scale == 0:
+            return np.eye(self.n, dtype=complex), np.zeros((self.n, self.n), dtype=complex)
+        Mn, bn = M / scale, beta / scale
+        x, t = self._solve(Mn, bn)
+        if x is not None and not self._check(Mn, bn, x) and abs(t) <= _INCONCLUSIVE * np.abs(x).max():
+            x, t = self._solve(Mn, bn, tol=_TIGHT_TOL)
+        if x is not None and self._check(Mn, bn, x):
+            return self.scalings(x, scale)
+        ok, DG = self.certified(M, beta)  # the optimum did not verify: any certificate will do
+        return DG if ok else None
+
+
 #: Assembled LMIs by structure and scaling bound (reused across calls).
 _LMI_CACHE: dict = {}
 
@@ -358,6 +380,34 @@ def _lmi_for(blocks: UncertaintyStructure, bound: float) -> _MuLMI:
     lmi = _LMI_CACHE[key]
     lmi._cache = []
     return lmi
+
+
+def optimal_certificate(M: NDArray, blocks: UncertaintyStructure | Sequence, beta: float, *,
+                        scaling_bound: float = 1e4) -> tuple[NDArray, NDArray] | None:
+    """Verified scalings ``(D, G)`` of the D-G LMI's optimum at ``(M, beta)`` (any certificate if the
+    optimum does not verify), or None if none proves ``mu(M) < beta``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> D, G = optimal_certificate(np.array([[0.5 + 0j]]), [("real", 1)], 0.6)
+    >>> bool(certifies(np.array([[[0.5 + 0j]]]), 0.6, D, G)[0])
+    True
+    >>> optimal_certificate(np.array([[0.5 + 0j]]), [("real", 1)], 0.4) is None
+    True
+    """
+    return _lmi_for(structure_of(blocks), scaling_bound).optimal(np.asarray(M, dtype=complex), float(beta))
+
+
+def solver_statuses(reset: bool = False) -> dict[str, int]:
+    """Clarabel's statuses (name -> count) of the D-G LMIs solved in this process; ``reset``: count anew."""
+    out: dict[str, int] = {}
+    for lmi in _LMI_CACHE.values():
+        for k, v in lmi.statuses.items():
+            out[k] = out.get(k, 0) + v
+        if reset:
+            lmi.statuses = {}
+    return out
 
 
 def scaled_bounds(Ms: NDArray, D: NDArray, G: NDArray) -> NDArray[np.float64]:

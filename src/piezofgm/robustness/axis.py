@@ -1,0 +1,339 @@
+"""A D-G upper bound of mu proven on the whole frequency axis, not only at samples.
+
+A bound computed at frequency samples says nothing about the frequencies in
+between: real mu can peak between two samples (it is discontinuous where the
+matrix is nearly real). :func:`certify_level` proves a level ``beta`` for
+*every* ``omega`` in ``[0, inf]``, with finitely many scalings and no
+frequency sampling in the argument.
+
+The argument
+------------
+1. *Partial fractions.* ``M(s) = D + sum_i r_i l_i^T / (s - lambda_i)`` from
+   the eigendecomposition of ``A`` (:func:`pole_residue_form`). The poles
+   whose term is negligible, ``|r_i| |l_i| / |Re lambda_i| <= keep_rtol x``
+   the largest, are dropped; since ``|j omega - lambda_i| >= |Re lambda_i|``,
+   ``|M(j omega) - M_K(j omega)| <= e`` at every ``omega`` with ``e`` the sum
+   of the dropped terms' bounds (plus the largest difference, on the given
+   samples, between the partial fractions and a direct solve: an allowance
+   for the rounding of the eigendecomposition).
+2. *A certificate's good set, exactly.* For Hermitian ``D > 0``, ``G``
+   commuting with the structure, the Popov function
+   ``Phi(omega) = M_K^H D M_K + j (G M_K - M_K^H G) - beta^2 D + rho I``
+   is a rational function of ``omega``; it is singular exactly at the
+   ``omega`` where ``j omega`` is an eigenvalue of a Hamiltonian-type matrix
+   built from the realisation of ``M_K`` (the KYP construction,
+   :func:`crossings`). Between two consecutive such frequencies no
+   eigenvalue of ``Phi`` changes sign, so one evaluation decides whether
+   ``Phi < 0`` on the whole open interval. Eigenvalues within a generous
+   tolerance of the imaginary axis all count as crossings: a spurious one only
+   splits an interval more finely.
+3. *The remainder.* With ``M = M_K + E``, ``|E| <= e``,
+   ``Phi_M - Phi_{M_K} <= (2 |D| m + |D| e + 2 |G|) e I = rho I`` where
+   ``m >= sup |M_K|``; so ``Phi < 0`` (with that ``rho``) proves the D-G
+   inequality for ``M`` itself (Fan, Tits & Doyle 1991), i.e. ``mu(M(j omega)) < beta``.
+4. *Cover.* The good sets of the certificates found (optimal scalings of
+   the LMI of :mod:`piezofgm.robustness.mu` at level ``beta``, solved at
+   frequencies no certificate covers yet) are united until they cover every
+   point of ``[0, inf)``, and one certificate holds at ``omega = inf``
+   (``M = D``, which is the loop's well-posedness). Where the LMI has no
+   solution at ``beta`` the level is raised to the bound there and the cover
+   is made again: the level returned is proven on the whole axis.
+
+For real ``Delta``, ``M(-j omega)`` is the conjugate of ``M(j omega)``, so
+``det(I - M Delta) != 0`` on ``omega >= 0`` covers the negative frequencies.
+The only assumptions beyond the algebra are floating-point ones: the
+eigendecomposition of ``A`` (checked against direct solves, step 1) and the
+eigenvalues of the Hamiltonian (step 2's tolerance).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from piezofgm.models.uncertainty import UncertaintyStructure
+from piezofgm.robustness.mu import mu_upper_bound, optimal_certificate, structure_of
+
+__all__ = ["PoleResidueForm", "pole_residue_form", "crossings", "certify_level", "AxisCertificate"]
+
+
+@dataclass(frozen=True)
+class PoleResidueForm:
+    """``M(s) = D + left diag(1 / (s - poles)) right + E(s)`` with ``sup |E(j omega)| <= remainder``.
+
+    Attributes
+    ----------
+    poles : ndarray, complex, shape (k,)
+    left : ndarray, complex, shape (p, k)
+    right : ndarray, complex, shape (k, m)
+    D : ndarray, shape (p, m)
+    remainder : float
+        Bound on ``|M(j omega) - M_K(j omega)|`` (2-norm) at every ``omega``.
+    norm_bound : float
+        Bound on ``sup_omega |M_K(j omega)|``.
+    dropped : int
+        Poles left out of the sum.
+    """
+
+    poles: NDArray[np.complex128]
+    left: NDArray[np.complex128]
+    right: NDArray[np.complex128]
+    D: NDArray
+    remainder: float
+    norm_bound: float
+    dropped: int
+
+    def samples(self, w: ArrayLike) -> NDArray[np.complex128]:
+        """``M_K(j w)`` for each frequency, shape ``(nw, p, m)``."""
+        w = np.asarray(w, dtype=float).reshape(-1)
+        res = 1.0 / (1j * w[:, None] - self.poles[None, :])  # (nw, k)
+        return self.D[None] + np.einsum("pk,wk,km->wpm", self.left, res, self.right)
+
+    def mapped(self, T_out: NDArray, T_in: NDArray) -> "PoleResidueForm":
+        """The form of ``T_out M T_in`` (constant maps, e.g. the complex regularisation)."""
+        scale = np.linalg.norm(T_out, 2) * np.linalg.norm(T_in, 2)
+        return PoleResidueForm(self.poles, T_out @ self.left, self.right @ T_in, T_out @ self.D @ T_in,
+                               self.remainder * scale, self.norm_bound * scale, self.dropped)
+
+
+def pole_residue_form(A: ArrayLike, B: ArrayLike, C: ArrayLike, D: ArrayLike, *,
+                      keep_rtol: float = 1e-12, check_w: ArrayLike | None = None) -> PoleResidueForm:
+    """Partial fractions of ``C (sI - A)^-1 B + D`` with a bound on what they leave out.
+
+    Parameters
+    ----------
+    A, B, C, D : array_like
+        A stable, diagonalisable realisation (real).
+    keep_rtol : float, optional
+        Poles whose term is at most this fraction of the largest are dropped
+        (their bound joins ``remainder``).
+    check_w : array_like, optional
+        Frequencies (rad/s) where the full partial fractions are compared with
+        a direct solve; the largest difference joins ``remainder``.
+
+    Returns
+    -------
+    PoleResidueForm
+
+    Raises
+    ------
+    ValueError
+        If ``A`` is not asymptotically stable.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> f = pole_residue_form([[-2.0]], [[1.0]], [[3.0]], [[0.5]])
+    >>> complex(f.samples([0.0])[0, 0, 0]).real, f.dropped
+    (2.0, 0)
+    """
+    A, B, C, D = (np.asarray(X, dtype=float) for X in (A, B, C, D))
+    lam, V = np.linalg.eig(A)
+    if lam.size and lam.real.max() >= 0:
+        raise ValueError("A is not asymptotically stable")
+    left = C @ V
+    right = np.linalg.solve(V, B.astype(complex))
+    size = np.linalg.norm(left, axis=0) * np.linalg.norm(right, axis=1) / np.abs(lam.real)
+    keep = size > keep_rtol * max(size.max(initial=0.0), np.linalg.norm(D, 2))
+    remainder = float(size[~keep].sum())
+    if check_w is not None and lam.size:
+        w = np.asarray(check_w, dtype=float).reshape(-1)
+        full = PoleResidueForm(lam, left, right, D, 0.0, 0.0, 0).samples(w)
+        direct = D[None] + C[None] @ np.linalg.solve(1j * w[:, None, None] * np.eye(A.shape[0]) - A[None],
+                                                     np.broadcast_to(B, (w.size,) + B.shape).astype(complex))
+        remainder += float(np.linalg.norm(full - direct, 2, axis=(1, 2)).max())
+    norm_bound = float(np.linalg.norm(D, 2) + size[keep].sum())
+    return PoleResidueForm(lam[keep], left[:, keep], right[keep], D, remainder, norm_bound, int((~keep).sum()))
+
+
+def _shift(form: PoleResidueForm, D: NDArray, G: NDArray) -> float:
+    """``rho``: how much the left-out part can raise the Popov function (step 3)."""
+    e = form.remainder
+    nD, nG = np.linalg.norm(D, 2), np.linalg.norm(G, 2)
+    return float((2.0 * nD * form.norm_bound + nD * e + 2.0 * nG) * e)
+
+
+def popov_values(Ms: NDArray, beta: float, D: NDArray, G: NDArray, rho: float) -> NDArray[np.float64]:
+    """Largest eigenvalue of ``M^H D M + j (G M - M^H G) - beta^2 D + rho I`` at each ``M``."""
+    Mh = np.conj(np.swapaxes(Ms, -1, -2))
+    H = Mh @ D @ Ms + 1j * (G @ Ms - Mh @ G) - beta**2 * D + rho * np.eye(D.shape[0])
+    return np.linalg.eigvalsh(0.5 * (H + np.conj(np.swapaxes(H, -1, -2)))).max(axis=-1)
+
+
+def crossings(form: PoleResidueForm, beta: float, D: NDArray, G: NDArray, rho: float,
+              *, tol: float = 1e-6) -> NDArray[np.float64] | None:
+    """Frequencies ``omega >= 0`` where the Popov function of ``(D, G)`` can be singular.
+
+    ``Phi(omega) = [M_K; I]^H W [M_K; I]`` with ``M_K = (A, B, C, D_M)`` the
+    kept partial fractions and the constant multiplier
+    ``Pi = [[D, -j G], [j G, -beta^2 D + rho I]]``. With
+    ``W = [[C, D_M], [0, I]]^H Pi [[C, D_M], [0, I]] = [[W11, W12], [W12^H, W22]]``
+    and ``W22`` nonsingular, ``det Phi(omega) = 0`` iff ``j omega`` is an
+    eigenvalue of
+
+    ``[[A - B W22^-1 W12^H, -B W22^-1 B^H], [-W11 + W12 W22^-1 W12^H, -A^H + W12 W22^-1 B^H]]``
+
+    (``A`` has no imaginary eigenvalue). Eigenvalues with
+    ``|Re| <= tol (1 + |lambda|)`` count (a superset of the crossings).
+
+    Returns
+    -------
+    ndarray or None
+        Sorted candidate frequencies; None if ``W22`` is singular (the
+        certificate is not used).
+    """
+    A = np.diag(form.poles)
+    B, C, Dm = form.right, form.left, form.D.astype(complex)
+    S = -1j * G
+    W11 = C.conj().T @ D @ C
+    W12 = C.conj().T @ (D @ Dm + S)
+    W22 = Dm.conj().T @ D @ Dm + Dm.conj().T @ S + S.conj().T @ Dm - beta**2 * D + rho * np.eye(D.shape[0])
+    ev22 = np.linalg.eigvalsh(0.5 * (W22 + W22.conj().T))
+    if np.abs(ev22).min() <= 1e-13 * np.abs(ev22).max():
+        return None
+    X1 = np.linalg.solve(W22, W12.conj().T)
+    X2 = np.linalg.solve(W22, B.conj().T)
+    H = np.block([[A - B @ X1, -B @ X2], [-W11 + W12 @ X1, -A.conj().T + W12 @ X2]])
+    lam = np.linalg.eigvals(H)
+    slack = tol * (1.0 + np.abs(lam))
+    near = (np.abs(lam.real) <= slack) & (lam.imag >= -slack)  # omega >= 0 only
+    return np.unique(np.maximum(lam[near].imag, 0.0))
+
+
+@dataclass
+class AxisCertificate:
+    """A level proven on ``[0, inf]`` and the scalings that prove it.
+
+    Attributes
+    ----------
+    level : float
+        ``mu(M(j omega)) < level`` at every ``omega >= 0`` and at infinity.
+    w_binding : float
+        Where the level had to be raised last (nan if it was the starting level).
+    scalings : list of tuple
+        The ``(D, G)`` pairs of the cover.
+    lmis : int
+        LMIs solved for the cover.
+    raises : int
+        Times the level was raised.
+    """
+
+    level: float
+    w_binding: float
+    scalings: list
+    lmis: int
+    raises: int
+
+
+def _runs(rep: NDArray, bad: NDArray) -> list[float]:
+    """One frequency per run of consecutive uncovered pieces (its middle representative)."""
+    idx = np.flatnonzero(bad)
+    if idx.size == 0:
+        return []
+    groups = np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1)
+    return [float(rep[g[g.size // 2]]) for g in groups]
+
+
+def _pieces(points: NDArray) -> tuple[NDArray, NDArray]:
+    """Representatives of the elementary pieces of ``[0, inf)`` cut at ``points`` (0 among them).
+
+    Each point is a piece, each open interval between two and the interval
+    beyond the last; returns their representative frequencies and, for each,
+    whether it is a point.
+    """
+    mids = 0.5 * (points[1:] + points[:-1])
+    tail = 2.0 * points[-1] + 1.0
+    rep = np.concatenate([points, mids, [tail]])
+    is_point = np.concatenate([np.ones(points.size, bool), np.zeros(mids.size + 1, bool)])
+    order = np.argsort(rep, kind="stable")
+    return rep[order], is_point[order]
+
+
+def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: float, *,
+                  rtol: float = 2e-3, scaling_bound: float = 1e4, max_rounds: int = 60,
+                  seeds: ArrayLike = ()) -> AxisCertificate:
+    """Prove ``mu(M(j omega)) < level`` on the whole axis, with ``level >= beta`` as small as found.
+
+    Parameters
+    ----------
+    form : PoleResidueForm
+        ``M`` seen by ``Delta``.
+    blocks : UncertaintyStructure or sequence
+        The structure.
+    beta : float
+        Starting level (e.g. the peak of a bound on frequency samples).
+    rtol : float, optional
+        Where the LMI has no solution at the level, the level is raised by
+        ``rtol / 20`` (to the bound there, bisected to that accuracy, if the
+        same frequency fails again), and so it is after three rounds that do
+        not close the cover.
+    scaling_bound : float, optional
+        Bound of the LMI's scaling coefficients.
+    max_rounds : int, optional
+        Rounds of new LMIs (one per run of uncovered pieces).
+    seeds : array_like, optional
+        Frequencies where optimal scalings are found first (e.g. the peak).
+
+    Returns
+    -------
+    AxisCertificate
+
+    Raises
+    ------
+    RuntimeError
+        If no cover is found in ``max_rounds`` rounds (never a silent bound).
+    """
+    bl = structure_of(blocks)
+    q = form.D.shape[0]
+    beta = float(beta)
+    certs: list[tuple[NDArray, NDArray]] = [(np.eye(q, dtype=complex), np.zeros((q, q), dtype=complex))]
+    cuts: list[NDArray | None] = []
+    rhos = [_shift(form, *certs[0])]
+    lmis = raises = 0
+    w_binding = np.nan
+    todo = list(np.asarray(seeds, dtype=float).reshape(-1))
+    step, stuck = float(rtol) / 20.0, 0
+    for rnd in range(int(max_rounds)):
+        while len(cuts) < len(certs):
+            D, G = certs[len(cuts)]
+            cuts.append(crossings(form, beta, D, G, rhos[len(cuts)]))
+        pts = np.unique(np.concatenate([[0.0]] + [c for c in cuts if c is not None]))
+        rep, _ = _pieces(pts)
+        Ms = form.samples(rep)
+        covered = np.zeros(rep.size, bool)
+        inf_ok = False
+        for (D, G), c, rho in zip(certs, cuts, rhos):
+            if c is None:
+                continue
+            tol = 1e-10 * beta**2 * np.linalg.norm(D, 2)
+            covered |= popov_values(Ms, beta, D, G, rho) < -tol
+            inf_ok = inf_ok or popov_values(form.D[None].astype(complex), beta, D, G, rho)[0] < -tol
+        need = list(todo) + _runs(rep, ~covered) + ([np.inf] if not inf_ok else [])
+        todo = []
+        if not need:
+            return AxisCertificate(beta, w_binding, certs, lmis, raises)
+        failed = None
+        for w in need:
+            M = form.D.astype(complex) if np.isinf(w) else form.samples([w])[0]
+            DG = optimal_certificate(M, bl, beta, scaling_bound=scaling_bound)
+            lmis += 1
+            if DG is None:  # no scaling at this level (or the solver failed: the level is raised all the same)
+                failed = (w, M)
+                break
+            certs.append(DG)
+            rhos.append(_shift(form, *DG))
+        stuck = 0 if failed is not None else stuck + 1
+        if failed is not None:
+            # the level is below the bound at ``failed``: raise it by a step (the next round tries the
+            # LMI there again), or, if that frequency failed already, to its bound bisected to ``step``
+            again = failed[0] == w_binding
+            ub = float(mu_upper_bound(failed[1], bl, rtol=step, scaling_bound=scaling_bound)) if again else 0.0
+            beta = max(ub, beta * (1.0 + step))
+            w_binding, raises, cuts = failed[0], raises + 1, []
+            todo = [failed[0]]
+        elif stuck >= 3:  # the cover closes too slowly at this level (certificates of small margin)
+            beta, raises, cuts, stuck = beta * (1.0 + step), raises + 1, [], 0
+    raise RuntimeError(f"no cover of the frequency axis at level {beta:.6g} after {max_rounds} rounds "
+                       f"({lmis} LMIs): the mu bound is not proven between the frequency samples")

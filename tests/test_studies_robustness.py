@@ -184,6 +184,35 @@ def test_an_unstable_sample_inside_the_certified_box_is_an_error(modal, reductio
         check_samples(ds, _mc_artifact([[1, 0]], [0.3, 0.5]))
 
 
+def test_a_destabilising_scale_below_the_guarantee_stops_the_stage(modal, reduction, monkeypatch):
+    """The stage's consistency check fires when the search finds a destabilising perturbation below
+    the guaranteed margin: fed such a result, it stops naming n, the controller and both numbers."""
+    from piezofgm.robustness import margins as mg_lib
+
+    real = mg_lib.robust_stability_margin
+
+    def contradicted(*args, **kwargs):
+        res = real(*args, **kwargs)
+        res.guaranteed_margin, res.destabilizing_scale = 12.5, 11.25
+        return res
+
+    monkeypatch.setattr(mg_lib, "robust_stability_margin", contradicted)
+    with pytest.raises(RuntimeError, match=r"stage margins, n = 2, controller open_loop: a perturbation of size "
+                                           r"11\.25 destabilises the loop, below the guaranteed margin 12\.5"):
+        stability_margins(modal, reduction, {"open_loop": np.zeros(2 * MODES)}, MARGIN_PARAMS)
+
+
+def test_the_margins_artifact_counts_the_lmis_and_holds_the_gap(modal, reduction):
+    ds = stability_margins(modal, reduction, {"open_loop": np.zeros(2 * MODES)}, MARGIN_PARAMS)
+    gap = float(ds["margin_gap"].sel(controller="open_loop"))
+    assert gap == pytest.approx(float(ds["destabilizing_scale"].sel(controller="open_loop"))
+                                / float(ds["guaranteed_margin"].sel(controller="open_loop")))
+    assert gap >= 1.0
+    counts = ds["dg_lmi_solves"].sel(controller="open_loop")
+    assert list(ds["lmi_status"].values) == ["Solved", "AlmostSolved", "other"]
+    assert int(counts.sum()) > 0
+
+
 def test_a_static_residual_in_the_uncertain_model_is_not_counted_twice(modal, reduction):
     # reduction.error_bound.kind = static_corrected puts the truncated modes' static residual in
     # M's [V, f] -> [y, v_s] feedthrough; the margins close the loop on the kept modes of M plus

@@ -354,6 +354,10 @@ class Margins:
     DESTABILIZING_SCALE = Var("destabilizing_scale", "1",
                               "smallest max |d| of a destabilising perturbation found (upper bound of the "
                               "margin; inf: none up to the search limit)")
+    MARGIN_GAP = Var("margin_gap", "1",
+                     "destabilising scale / guaranteed margin (>= 1; how far the bound may be from the true margin)")
+    LMI_STATUS = Var("lmi_status", "1", "Clarabel status of a D-G scaling LMI")
+    LMI_SOLVES = Var("dg_lmi_solves", "1", "D-G scaling LMIs solved for the controller's margin, by solver status")
     N = N
     CONTROLLER = Var("controller", "1", "controller")
     BLOCK = Var("block", "1", "real uncertainty block")

@@ -25,8 +25,12 @@ from piezofgm.io.names import Reduction
 from piezofgm.models.lft import uncertain_model_from_dataset
 from piezofgm.models.statespace import modal_state_space
 from piezofgm.robustness import margins as mg
+from piezofgm.robustness import mu
 
-__all__ = ["stability_margins"]
+__all__ = ["stability_margins", "check_consistent", "LMI_STATUSES"]
+
+#: The solver statuses counted in the artifact (anything else counts as ``other``).
+LMI_STATUSES = ("Solved", "AlmostSolved", "other")
 
 _LOG = logging.getLogger("piezofgm.stage")
 _v = artifacts.variable
@@ -39,13 +43,47 @@ def _margin_of(cl, blocks, w: np.ndarray, mp: Mapping, seed: int, k_max: float, 
         log.info("%s: the nominal closed loop with the full model is unstable (abscissa %.4g): margin 0",
                  label, absc)
         return dict(margin=0.0, mu_peak=np.inf, w_peak=np.nan, destab=0.0, dvec=np.zeros(len(blocks)),
-                    w=w, mu=np.full(w.size, np.inf))
+                    w=w, mu=np.full(w.size, np.inf), gap=np.nan, lmis=np.zeros(len(LMI_STATUSES), int))
+    mu.solver_statuses(reset=True)
     res = mg.robust_stability_margin(cl, blocks, w, epsilon=float(mp["epsilon"]), search_k_max=k_max,
                                      search_samples=int(mp["search_samples"]),
                                      rng=np.random.default_rng(seed))
+    st = mu.solver_statuses(reset=True)
+    lmis = [st.get(k, 0) for k in LMI_STATUSES[:-1]]
+    lmis.append(sum(st.values()) - sum(lmis))
     dvec = res.destabilizing_delta if res.destabilizing_delta is not None else np.full(len(blocks), np.nan)
     return dict(margin=res.guaranteed_margin, mu_peak=res.mu_peak, w_peak=res.w_peak,
-                destab=res.destabilizing_scale, dvec=dvec, w=res.w, mu=res.mu_upper)
+                destab=res.destabilizing_scale, dvec=dvec, w=res.w, mu=res.mu_upper, gap=res.info["gap"],
+                lmis=np.array(lmis, dtype=int))
+
+
+def check_consistent(case: str, controller: str, margin: float, destab: float) -> None:
+    """Stop if a destabilising perturbation is smaller than the guaranteed margin (a contradiction).
+
+    Parameters
+    ----------
+    case : str
+        The stage and n, for the message.
+    controller : str
+    margin, destab : float
+        The guaranteed margin and the smallest destabilising scale found.
+
+    Raises
+    ------
+    RuntimeError
+        If ``destab < margin`` (beyond a relative 1e-6 for the bisections' rounding).
+
+    Examples
+    --------
+    >>> check_consistent("stage margins, n = 5", "robust", 2.0, 2.5)
+    >>> check_consistent("stage margins, n = 5", "robust", 2.0, 1.5)
+    Traceback (most recent call last):
+    ...
+    RuntimeError: stage margins, n = 5, controller robust: a perturbation of size 1.5 destabilises the loop, below the guaranteed margin 2: the guarantee is contradicted
+    """
+    if np.isfinite(destab) and destab < margin * (1 - 1e-6):
+        raise RuntimeError(f"{case}, controller {controller}: a perturbation of size {destab:.8g} destabilises the "
+                           f"loop, below the guaranteed margin {margin:.8g}: the guarantee is contradicted")
 
 
 def _without_residual(M, q: int):
@@ -80,14 +118,17 @@ def stability_margins(modal: ModalResult, reduction: xr.Dataset, controllers: Ma
     Returns
     -------
     xarray.Dataset
-        Per controller: ``guaranteed_margin``, ``mu_peak``, ``w_peak``,
-        ``destabilizing_scale``, ``destabilizing_delta`` and the mu upper
-        bound over its frequency grid.
+        Per controller: ``guaranteed_margin`` (1 / a mu upper bound proven at
+        every frequency), ``mu_peak``, ``w_peak``, ``destabilizing_scale``,
+        ``margin_gap`` (their ratio), ``destabilizing_delta``, the D-G LMIs
+        solved by solver status (``dg_lmi_solves``) and the mu upper bound
+        over its frequency grid.
 
     Raises
     ------
     RuntimeError
-        If a destabilising perturbation is smaller than the guaranteed margin.
+        If a destabilising perturbation is smaller than the guaranteed margin
+        (:func:`check_consistent`).
 
     Examples
     --------
@@ -130,12 +171,11 @@ def stability_margins(modal: ModalResult, reduction: xr.Dataset, controllers: Ma
         r = _margin_of(cl, blocks, w, mp, int(params["seed"]), k_max, absc, log, f"{case}, {c}")
         r.update(absc=absc)
         if absc < 0:
-            log.info("%s, %s: mu upper bound peak %.4g at %.4g rad/s -> guaranteed margin %.4g; smallest "
-                     "destabilising perturbation found %.4g (search up to %.3g)", case, c, r["mu_peak"],
-                     r["w_peak"], r["margin"], r["destab"], k_max)
-        if np.isfinite(r["destab"]) and r["destab"] < r["margin"] * (1 - 1e-6):
-            raise RuntimeError(f"{case}, controller {c}: destabilising perturbation of size {r['destab']:.4g} "
-                               f"below the guaranteed margin {r['margin']:.4g}")
+            log.info("%s, %s: mu upper bound %.6g proven at every frequency (binding at %.4g rad/s) -> "
+                     "guaranteed margin %.6g; smallest destabilising perturbation found %.6g (ratio %.6f; search "
+                     "up to %.3g); D-G LMIs %s", case, c, r["mu_peak"], r["w_peak"], r["margin"], r["destab"],
+                     r["gap"], k_max, dict(zip(LMI_STATUSES, r["lmis"].tolist())))
+        check_consistent(case, c, r["margin"], r["destab"])
         data[f"{c}_mu_upper"] = _v((f"{c}_frequency",), r["mu"], "1",
                                    f"certified upper bound of mu (regularised, epsilon = {mp['epsilon']}) "
                                    f"of the closed loop with the {c} controller")
@@ -145,6 +185,7 @@ def stability_margins(modal: ModalResult, reduction: xr.Dataset, controllers: Ma
     data.update(_summary(rows, k_max, n))
     coords[MG.CONTROLLER] = MG.CONTROLLER.coord(np.array(tuple(controllers), dtype=str))
     coords[MG.BLOCK] = MG.BLOCK.coord(np.array(block_names, dtype=str))
+    coords[MG.LMI_STATUS] = MG.LMI_STATUS.coord(np.array(LMI_STATUSES, dtype=str))
     return xr.Dataset(data, coords=coords)
 
 
@@ -157,8 +198,10 @@ def _summary(rows: list[dict], k_max: float, n: float) -> dict:
         "mu_peak": _v(("controller",), col("mu_peak"), "1", "peak of the mu upper bound over frequency"),
         "w_peak": _v(("controller",), col("w_peak"), "rad/s", "frequency of the mu peak"),
         MG.DESTABILIZING_SCALE: MG.DESTABILIZING_SCALE.variable(("controller",), col("destab")),
+        MG.MARGIN_GAP: MG.MARGIN_GAP.variable(("controller",), col("gap")),
         "destabilizing_delta": _v(("controller", "block"), np.vstack(col("dvec")), "1",
                                   "normalised deltas of that perturbation"),
+        MG.LMI_SOLVES: MG.LMI_SOLVES.variable(("controller", MG.LMI_STATUS), np.vstack(col("lmis"))),
         "nominal_spectral_abscissa": _v(("controller",), col("absc"), "1/s",
                                         "spectral abscissa of the full-order closed loop at d = 0"),
         "search_limit": _v((), k_max, "1", "largest perturbation size searched (a modal parameter stays > 0)"),

@@ -47,7 +47,7 @@ BOX_SHARE = 0.95
 COMPARISON_COLUMNS = ("n", "controller", "stable_full", "settling_time_s", "peak_y_m", "rms_y_m", "peak_V_V",
                       "rms_V_V", "peak_V_per_impulse_V_per_Ns", "peak_field_V_per_um", "impulse_at_max_field_Ns",
                       "mc_modal_stable", "mc_modal_ci", "mc_material_stable", "mc_material_ci",
-                      "guaranteed_margin", "destabilizing_scale")
+                      "guaranteed_margin", "destabilizing_scale", "margin_gap")
 CLAIMS_COLUMNS = ("claim", "paper_section", "metric", "value", "paper_value", "threshold", "holds")
 _FRAGMENT_COLUMNS = ("claim", "paper_section", "metric", "value", "threshold", "holds")
 
@@ -117,9 +117,10 @@ def _montecarlo_columns(mc: xr.Dataset, c: str) -> dict[str, Any]:
 
 def _margin_columns(mg: xr.Dataset, c: str) -> dict[str, float]:
     if c not in mg[MG.CONTROLLER].values:
-        return {"guaranteed_margin": np.nan, "destabilizing_scale": np.nan}
+        return {"guaranteed_margin": np.nan, "destabilizing_scale": np.nan, "margin_gap": np.nan}
     return {"guaranteed_margin": _f(mg[MG.GUARANTEED_MARGIN].sel(controller=c)),
-            "destabilizing_scale": _f(mg[MG.DESTABILIZING_SCALE].sel(controller=c))}
+            "destabilizing_scale": _f(mg[MG.DESTABILIZING_SCALE].sel(controller=c)),
+            "margin_gap": _f(mg[MG.MARGIN_GAP].sel(controller=c)) if MG.MARGIN_GAP in mg else np.nan}
 
 
 def control_comparison(closedloop: Sequence[xr.Dataset], montecarlo: Sequence[xr.Dataset],

@@ -54,7 +54,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from piezofgm.models.uncertainty import UncertaintyStructure
-from piezofgm.robustness.mu import mu_upper_bound, optimal_certificate, structure_of
+from piezofgm.robustness.mu import mu_peak_bound, optimal_certificate, structure_of
 
 __all__ = ["PoleResidueForm", "pole_residue_form", "crossings", "certify_level", "AxisCertificate"]
 
@@ -155,13 +155,6 @@ def _shift(form: PoleResidueForm, D: NDArray, G: NDArray) -> float:
     return float((2.0 * nD * form.norm_bound + nD * e + 2.0 * nG) * e)
 
 
-def popov_values(Ms: NDArray, beta: float, D: NDArray, G: NDArray, rho: float) -> NDArray[np.float64]:
-    """Largest eigenvalue of ``M^H D M + j (G M - M^H G) - beta^2 D + rho I`` at each ``M``."""
-    Mh = np.conj(np.swapaxes(Ms, -1, -2))
-    H = Mh @ D @ Ms + 1j * (G @ Ms - Mh @ G) - beta**2 * D + rho * np.eye(D.shape[0])
-    return np.linalg.eigvalsh(0.5 * (H + np.conj(np.swapaxes(H, -1, -2)))).max(axis=-1)
-
-
 def crossings(form: PoleResidueForm, beta: float, D: NDArray, G: NDArray, rho: float,
               *, tol: float = 1e-6) -> NDArray[np.float64] | None:
     """Frequencies ``omega >= 0`` where the Popov function of ``(D, G)`` can be singular.
@@ -227,33 +220,39 @@ class AxisCertificate:
     raises: int
 
 
-def _runs(rep: NDArray, bad: NDArray) -> list[float]:
-    """One frequency per run of consecutive uncovered pieces (its middle representative)."""
+def _runs(rep: NDArray, bad: NDArray) -> list[tuple[float, float, float]]:
+    """Per run of consecutive uncovered pieces: its middle representative and the span to its neighbours."""
     idx = np.flatnonzero(bad)
     if idx.size == 0:
         return []
     groups = np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1)
-    return [float(rep[g[g.size // 2]]) for g in groups]
+    last = rep.size - 1
+    return [(float(rep[g[g.size // 2]]), float(rep[max(g[0] - 1, 0)]), float(rep[min(g[-1] + 1, last)]))
+            for g in groups]
 
 
-def _pieces(points: NDArray) -> tuple[NDArray, NDArray]:
-    """Representatives of the elementary pieces of ``[0, inf)`` cut at ``points`` (0 among them).
+def _popov_many(Ms: NDArray, beta: float, Ds: NDArray, Gs: NDArray) -> NDArray[np.float64]:
+    """Largest eigenvalue of ``M^H D M + j (G M - M^H G) - beta^2 D`` per scaling and matrix, ``(nc, nM)``."""
+    M, Mh = Ms[None], np.conj(np.swapaxes(Ms, -1, -2))[None]
+    D, G = Ds[:, None], Gs[:, None]
+    H = Mh @ D @ M + 1j * (G @ M - Mh @ G) - beta**2 * D
+    return np.linalg.eigvalsh(0.5 * (H + np.conj(np.swapaxes(H, -1, -2)))).max(axis=-1)
 
-    Each point is a piece, each open interval between two and the interval
-    beyond the last; returns their representative frequencies and, for each,
-    whether it is a point.
+
+def _pieces(points: NDArray) -> NDArray:
+    """Representatives of the elementary pieces of ``[0, inf)`` cut at ``points`` (sorted, 0 first).
+
+    Each point is a piece, and so is each open interval between two and the
+    interval beyond the last (represented by its midpoint, and by
+    ``2 points[-1] + 1``); sorted.
     """
     mids = 0.5 * (points[1:] + points[:-1])
-    tail = 2.0 * points[-1] + 1.0
-    rep = np.concatenate([points, mids, [tail]])
-    is_point = np.concatenate([np.ones(points.size, bool), np.zeros(mids.size + 1, bool)])
-    order = np.argsort(rep, kind="stable")
-    return rep[order], is_point[order]
+    return np.sort(np.concatenate([points, mids, [2.0 * points[-1] + 1.0]]))
 
 
 def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: float, *,
                   rtol: float = 2e-3, scaling_bound: float = 1e4, max_rounds: int = 60,
-                  seeds: ArrayLike = ()) -> AxisCertificate:
+                  seeds: ArrayLike = (), scalings: list = ()) -> AxisCertificate:
     """Prove ``mu(M(j omega)) < level`` on the whole axis, with ``level >= beta`` as small as found.
 
     Parameters
@@ -265,16 +264,19 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
     beta : float
         Starting level (e.g. the peak of a bound on frequency samples).
     rtol : float, optional
-        Where the LMI has no solution at the level, the level is raised by
-        ``rtol / 20`` (to the bound there, bisected to that accuracy, if the
-        same frequency fails again), and so it is after three rounds that do
-        not close the cover.
+        Where the LMI has no solution at the level, the level is raised to the
+        peak of the bound (to ``rtol / 20``) on a local grid of the uncovered
+        interval, by at least ``rtol / 20``; and by that step after three
+        rounds that do not close the cover.
     scaling_bound : float, optional
         Bound of the LMI's scaling coefficients.
     max_rounds : int, optional
         Rounds of new LMIs (one per run of uncovered pieces).
     seeds : array_like, optional
         Frequencies where optimal scalings are found first (e.g. the peak).
+    scalings : list, optional
+        Candidate scalings ``(D, G)`` (e.g. those of the LMIs solved on a
+        frequency grid), tried before any new LMI.
 
     Returns
     -------
@@ -289,8 +291,9 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
     q = form.D.shape[0]
     beta = float(beta)
     certs: list[tuple[NDArray, NDArray]] = [(np.eye(q, dtype=complex), np.zeros((q, q), dtype=complex))]
+    certs += [(np.asarray(D, dtype=complex), np.asarray(G, dtype=complex)) for D, G in scalings]
     cuts: list[NDArray | None] = []
-    rhos = [_shift(form, *certs[0])]
+    rhos = [_shift(form, *DG) for DG in certs]
     lmis = raises = 0
     w_binding = np.nan
     todo = list(np.asarray(seeds, dtype=float).reshape(-1))
@@ -299,40 +302,40 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
         while len(cuts) < len(certs):
             D, G = certs[len(cuts)]
             cuts.append(crossings(form, beta, D, G, rhos[len(cuts)]))
-        pts = np.unique(np.concatenate([[0.0]] + [c for c in cuts if c is not None]))
-        rep, _ = _pieces(pts)
-        Ms = form.samples(rep)
-        covered = np.zeros(rep.size, bool)
-        inf_ok = False
-        for (D, G), c, rho in zip(certs, cuts, rhos):
-            if c is None:
-                continue
-            tol = 1e-10 * beta**2 * np.linalg.norm(D, 2)
-            covered |= popov_values(Ms, beta, D, G, rho) < -tol
-            inf_ok = inf_ok or popov_values(form.D[None].astype(complex), beta, D, G, rho)[0] < -tol
-        need = list(todo) + _runs(rep, ~covered) + ([np.inf] if not inf_ok else [])
+        use = [i for i, c in enumerate(cuts) if c is not None]
+        pts = np.unique(np.concatenate([[0.0]] + [cuts[i] for i in use]))
+        rep = _pieces(pts)
+        Ds = np.stack([certs[i][0] for i in use])
+        Gs = np.stack([certs[i][1] for i in use])
+        tol = 1e-10 * beta**2 * np.linalg.norm(Ds, 2, axis=(1, 2)) + np.array([rhos[i] for i in use])
+        Ms = np.concatenate([form.samples(rep), form.D[None].astype(complex)])  # the pieces, then infinity
+        good = _popov_many(Ms, beta, Ds, Gs) < -tol[:, None]
+        covered, inf_ok = good[:, :-1].any(axis=0), bool(good[:, -1].any())
+        runs = _runs(rep, ~covered)
+        need = [(w, w, w) for w in todo] + runs + ([(np.inf,) * 3] if not inf_ok else [])
         todo = []
         if not need:
             return AxisCertificate(beta, w_binding, certs, lmis, raises)
         failed = None
-        for w in need:
+        for w, lo, hi in need:
             M = form.D.astype(complex) if np.isinf(w) else form.samples([w])[0]
             DG = optimal_certificate(M, bl, beta, scaling_bound=scaling_bound)
             lmis += 1
             if DG is None:  # no scaling at this level (or the solver failed: the level is raised all the same)
-                failed = (w, M)
+                failed = (w, lo, hi, M)
                 break
             certs.append(DG)
             rhos.append(_shift(form, *DG))
         stuck = 0 if failed is not None else stuck + 1
         if failed is not None:
-            # the level is below the bound at ``failed``: raise it by a step (the next round tries the
-            # LMI there again), or, if that frequency failed already, to its bound bisected to ``step``
-            again = failed[0] == w_binding
-            ub = float(mu_upper_bound(failed[1], bl, rtol=step, scaling_bound=scaling_bound)) if again else 0.0
-            beta = max(ub, beta * (1.0 + step))
-            w_binding, raises, cuts = failed[0], raises + 1, []
-            todo = [failed[0]]
+            # the level is below the bound at ``failed``: raise it to the peak of the bound on a local
+            # grid over the uncovered run (at least by a step); the next round tries the LMI there again
+            w, lo, hi, M = failed
+            Ml = M[None] if np.isinf(w) else form.samples(np.unique(np.concatenate([np.linspace(lo, hi, 13), [w]])))
+            peak = mu_peak_bound(Ml, bl, rtol=step, scaling_bound=scaling_bound, level=beta)[0]
+            beta = max(float(peak), beta * (1.0 + step))
+            w_binding, raises, cuts = w, raises + 1, []
+            todo = [w]
         elif stuck >= 3:  # the cover closes too slowly at this level (certificates of small margin)
             beta, raises, cuts, stuck = beta * (1.0 + step), raises + 1, [], 0
     raise RuntimeError(f"no cover of the frequency axis at level {beta:.6g} after {max_rounds} rounds "

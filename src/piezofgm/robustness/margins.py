@@ -487,9 +487,11 @@ def robust_stability_margin(
     ba = regularize(np.zeros((q, q)), bl, epsilon)[1]
     sub = control.ss(A, B1, C1, D11)
 
+    found: list = []  # the grid's scalings: the first candidates of the proof
+
     def bound_on(freqs, level=0.0):
         Mw = np.moveaxis(simulation.frequency_samples(sub, freqs), -1, 0)
-        return mu_peak_bound(regularize(Mw, bl, epsilon)[0], ba, rtol=rtol, level=level)
+        return mu_peak_bound(regularize(Mw, bl, epsilon)[0], ba, rtol=rtol, level=level, collect=found)
 
     def add(wg, levels, freqs, peak):
         """The bound on the new frequencies ``freqs`` (each shown below ``peak`` or raising it)."""
@@ -511,7 +513,7 @@ def robust_stability_margin(
         wg, levels, peak = add(wg, levels, wl, peak)
     k = int(np.argmax(levels))
     grid_peak = float(levels[k])
-    cert = certify_level(form, ba, float(levels[k]), rtol=rtol, seeds=[wg[k]])
+    cert = certify_level(form, ba, grid_peak, rtol=rtol, scalings=found)
     w_peak = float(wg[k]) if not np.isfinite(cert.w_binding) else float(cert.w_binding)
     if np.isfinite(cert.w_binding):
         wg, levels, _ = add(wg, levels, [cert.w_binding], peak)

@@ -606,7 +606,7 @@ def _share(Ms: NDArray, DG: tuple[NDArray, NDArray], ub: NDArray) -> None:
 
 def mu_peak_bound(
     Ms: ArrayLike, blocks: Sequence, *, rtol: float = 1e-3, scaling_bound: float = 1e4,
-    level: float = 0.0,
+    level: float = 0.0, collect: list | None = None,
 ) -> tuple[float, int, NDArray[np.float64]]:
     """Certified upper bound of ``max_k mu(M_k)`` over frequency samples.
 
@@ -636,6 +636,8 @@ def mu_peak_bound(
     level : float, optional
         A level already certified elsewhere (e.g. the peak of a coarser grid):
         frequencies below it need only be shown below it.
+    collect : list, optional
+        The scalings ``(D, G)`` the LMIs return are appended to it.
 
     Returns
     -------
@@ -686,6 +688,8 @@ def mu_peak_bound(
             LB = max(LB, lb[k])
         if DG is not None:
             _share(Ms, DG, ub)
+            if collect is not None:
+                collect.append(DG)
         greedy = k if ok and ub[k] < min(old, beta) * (1.0 - 5.0 * rtol) else -1
     peak = float(max(ub.max(), level))
     k_peak = int(np.argmax(ub)) if ub.max() > level else -1

@@ -4,8 +4,9 @@ Runs :func:`piezofgm.studies.margins.stability_margins` in-process on the
 artifacts of a finished run (``modal``, ``reduction``, ``synthesis``, ``lqr``)
 for each n, with the params stored in that run's margins artifacts, and
 reports the CPU and wall time per n and the guaranteed margins next to the
-ones of the run (``rel``: new / run - 1). Process start-up and imports are
-not in the per-n times; they are measured apart: the wall time of a fresh
+ones of the run (``rel``: new / run - 1), the ratio of the destabilising
+scale to the margin and the D-G LMIs by solver status. Process start-up and
+imports are not in the per-n times; they are measured apart: the wall time of a fresh
 interpreter importing what the stage's script imports (best of three), and
 whether that pulls in cvxpy (the margins' LMIs are Clarabel cone programs
 built directly) or python-control.
@@ -93,7 +94,10 @@ def main() -> None:
         new = ds["guaranteed_margin"].values
         rows.append({"n": n, "cpu_s": cpu, "wall_s": wall, "controllers": [str(c) for c in ds["controller"].values],
                      "margin_run": old.tolist(), "margin_now": new.tolist(),
-                     "destabilizing_scale": ds["destabilizing_scale"].values.tolist()})
+                     "destabilizing_scale": ds["destabilizing_scale"].values.tolist(),
+                     "margin_gap": ds["margin_gap"].values.tolist(),
+                     "dg_lmi_solves": dict(zip(ds["lmi_status"].values.tolist(),
+                                               ds["dg_lmi_solves"].sum("controller").values.tolist()))})
     start = _startup()
     summary = {"total_cpu_s": total_cpu, "total_wall_s": total_wall, "cpu_count": os.cpu_count(),
                "load_average_1min": os.getloadavg()[0], "startup": start, "rows": rows}
@@ -101,11 +105,13 @@ def main() -> None:
     (OUT / "margins.json").write_text(json.dumps(summary, indent=2) + "\n")
     lines = ["# Margins benchmark", "",
              f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}; in-process, imports excluded.", "",
-             "| n | CPU (s) | wall (s) | controller: margin now (run, rel) |", "|---|---|---|---|"]
+             "| n | CPU (s) | wall (s) | D-G LMIs by status | controller: margin now (run, rel; destabilising / margin) |",
+             "|---|---|---|---|---|"]
     for r in rows:
-        cells = "; ".join(f"{c}: {m:.3f} ({o:.3f}, {m / o - 1:+.2%})"
-                          for c, m, o in zip(r["controllers"], r["margin_now"], r["margin_run"]))
-        lines.append(f"| {r['n']} | {r['cpu_s']:.2f} | {r['wall_s']:.2f} | {cells} |")
+        cells = "; ".join(f"{c}: {m:.3f} ({o:.3f}, {m / o - 1:+.2%}; {g:.5f})"
+                          for c, m, o, g in zip(r["controllers"], r["margin_now"], r["margin_run"], r["margin_gap"]))
+        st = ", ".join(f"{k} {v}" for k, v in r["dg_lmi_solves"].items())
+        lines.append(f"| {r['n']} | {r['cpu_s']:.2f} | {r['wall_s']:.2f} | {st} | {cells} |")
     lines += ["", f"Total: {total_cpu:.2f} s CPU, {total_wall:.2f} s wall.", "",
               f"Job start-up (fresh interpreter, the script's imports; best of 3): {start['process_s']:.2f} s "
               f"(imports {start['imports_s']:.2f} s; cvxpy imported: {start['imports_cvxpy']}, "

@@ -127,13 +127,14 @@ class MarginResult:
     w : ndarray
         Frequency grid (rad/s), refined around the peak.
     mu_upper : ndarray
-        Certified upper bound of ``mu`` at each frequency.
+        Certified upper bound of ``mu`` at each grid frequency.
     mu_peak : float
-        ``max mu_upper``.
+        The level proven at every frequency (:func:`piezofgm.robustness.axis.certify_level`;
+        at least ``max mu_upper``).
     w_peak : float
-        Frequency of the peak.
+        Frequency of the grid's peak, or where the proof last had to raise the level.
     guaranteed_margin : float
-        ``1 / mu_peak``: the loop is stable for every ``max |delta| < margin``.
+        ``1 / mu_peak``: the loop is stable for every ``max |delta| <= margin``.
     destabilizing_scale : float
         Smallest ``max |delta|`` found that destabilises (inf if none).
     destabilizing_delta : ndarray

@@ -169,7 +169,7 @@ def crossings(form: PoleResidueForm, beta: float, D: NDArray, G: NDArray, rho: f
     ``[[A - B W22^-1 W12^H, -B W22^-1 B^H], [-W11 + W12 W22^-1 W12^H, -A^H + W12 W22^-1 B^H]]``
 
     (``A`` has no imaginary eigenvalue). Eigenvalues with
-    ``|Re| <= tol (1 + |lambda|)`` count (a superset of the crossings).
+    ``|Re| <= tol (1 + |lambda|) + 1e-12 |H|_1`` count (a superset of the crossings).
 
     Returns
     -------
@@ -190,7 +190,7 @@ def crossings(form: PoleResidueForm, beta: float, D: NDArray, G: NDArray, rho: f
     X2 = np.linalg.solve(W22, B.conj().T)
     H = np.block([[A - B @ X1, -B @ X2], [-W11 + W12 @ X1, -A.conj().T + W12 @ X2]])
     lam = np.linalg.eigvals(H)
-    slack = tol * (1.0 + np.abs(lam))
+    slack = tol * (1.0 + np.abs(lam)) + 1e-12 * np.abs(H).sum(axis=0).max()  # and rounding relative to |H|
     near = (np.abs(lam.real) <= slack) & (lam.imag >= -slack)  # omega >= 0 only
     return np.unique(np.maximum(lam[near].imag, 0.0))
 
@@ -289,7 +289,9 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
     """
     bl = structure_of(blocks)
     q = form.D.shape[0]
-    beta = float(beta)
+    if form.norm_bound == 0 and form.remainder == 0:  # M = 0: mu = 0 everywhere
+        return AxisCertificate(0.0, np.nan, [], 0, 0)
+    beta = max(float(beta), 1e-12 * (form.norm_bound + form.remainder))
     certs: list[tuple[NDArray, NDArray]] = [(np.eye(q, dtype=complex), np.zeros((q, q), dtype=complex))]
     certs += [(np.asarray(D, dtype=complex), np.asarray(G, dtype=complex)) for D, G in scalings]
     cuts: list[NDArray | None] = []

@@ -362,3 +362,50 @@ def test_a_failed_scaling_lmi_is_solved_again_once_with_more_regularisation(monk
         assert x is not None and t == pytest.approx(t_ref, rel=1e-6, abs=1e-9)
     else:
         assert x is None and np.isnan(t)
+
+
+def _paper_loop_n5_lqg_r_voltage():
+    """The paper case's n = 5 ``lqg_R_voltage`` loop from its stored modal data and controller."""
+    import json
+    from pathlib import Path
+
+    d = json.loads((Path(__file__).parent / "paper_loop_n5_lqg_R_voltage.json").read_text())
+    fields = ("omega", "zeta", "b_actuator", "b_force", "c_output", "c_sensor")
+    modal = ModalData(*(np.array(d[f]) for f in fields))
+    K = control.ss(*(np.array(d[f"K_{f}"]) for f in "ABCD"))
+    return modal, K, d["kept_modes"], d["r_omega"], d["r_zeta"]
+
+
+def test_the_paper_loop_whose_grid_guarantee_failed_is_guaranteed_below_its_crossing():
+    """n = 5, ``lqg_R_voltage``: a guarantee taken on the frequency grid (29.71100) was above the
+    perturbation -29.70964 x [1, 1, 1, 1] (omega_1, zeta_1, omega_2, zeta_2 29.71 % lower), which
+    destabilises the loop at 26.5047 rad/s, between grid points. That crossing is found here without
+    the LFT, by perturbing omega and zeta of the kept modes in the modal data and bisecting; the
+    guarantee must lie below it (and within 0.1 % of it: the loop is lost at that vertex)."""
+    modal, K, kept, r_omega, r_zeta = _paper_loop_n5_lqg_r_voltage()
+    unc = lft.modal_lft_from_result(modal, kept, r_omega, r_zeta)
+    extra = modal_state_space(modal, list(range(kept, modal.n_modes)))
+    cl = margins.uncertain_closed_loop(unc.M, unc.n_delta, K, extra=extra)
+    res = margins.robust_stability_margin(cl, blocks_of(unc), np.geomspace(0.1, 1000.0, 60))
+
+    Ak, Bk, Ck, Dk = (np.asarray(X, dtype=float) for X in (K.A, K.B, K.C, K.D))
+
+    def abscissa(s):  # the loop V = K v_s with omega_i, zeta_i (1 - s r) on the kept modes
+        om, ze = modal.omega.copy(), modal.zeta.copy()
+        om[:kept] *= 1.0 - s * r_omega
+        ze[:kept] *= 1.0 - s * r_zeta
+        G = modal_state_space(ModalData(om, ze, modal.b_actuator, modal.b_force, modal.c_output, modal.c_sensor))
+        A, B, C = (np.asarray(X, dtype=float) for X in (G.A, G.B, G.C))
+        bv, cs = B[:, :1], C[1:, :]
+        Acl = np.block([[A + bv @ Dk @ cs, bv @ Ck], [Bk @ cs, Ak]])
+        return np.linalg.eigvals(Acl).real.max()
+
+    ks = np.arange(0.5, 40.0, 0.5)
+    first = next(k for k in ks if abscissa(k) >= 0)
+    lo, hi = first - 0.5, first
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if abscissa(mid) >= 0 else (mid, hi)
+    assert hi == pytest.approx(29.70964, rel=1e-6)
+    assert res.guaranteed_margin <= lo
+    assert res.guaranteed_margin >= 0.999 * lo

@@ -8,13 +8,9 @@ import pipeline_io
 from captions import write_caption
 from piezofgm.io import artifacts
 from piezofgm.studies.captions import caption_values
-from piezofgm.studies.scenarios import infeasible_tables
+from piezofgm.studies.scenarios import NO_COMPARISON, infeasible_tables
 from piezofgm.studies.synthesis_records import is_feasible
 from piezofgm.studies.tables import tables
-
-
-NO_COMPARISON = ("No controller comparison: a design of this scenario found no verified controller "
-                 "(claims.csv states which, and why).\n")
 
 
 def main(snakemake):

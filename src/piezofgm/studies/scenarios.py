@@ -41,7 +41,7 @@ if TYPE_CHECKING:  # the Snakefile imports this module: no xarray at planning ti
     import xarray as xr
 
 __all__ = ["PAPER", "SCENARIO_KEYS", "NAME_PATTERN", "expand_scenarios", "select_scenarios",
-           "scenario_config", "scenario_configs", "flatten", "nest", "infeasible_tables"]
+           "scenario_config", "scenario_configs", "flatten", "nest", "infeasible_tables", "NO_COMPARISON"]
 
 #: Name of the paper case among the scenarios.
 PAPER = "paper"
@@ -337,6 +337,11 @@ def scenario_configs(config: Mapping) -> dict[str, dict]:
     base = _base(config)
     return {name: _resolved(base, name, over)
             for name, over in expand_scenarios(config).items() if name != PAPER}
+
+
+#: The caption of both tables of a scope whose designs found no verified controller.
+NO_COMPARISON = ("No controller comparison: a design of this scenario found no verified controller "
+                 "(claims.csv states which, and why).\n")
 
 
 def infeasible_tables(records: Sequence[xr.Dataset]):

@@ -251,4 +251,4 @@ def test_the_tiny_configuration_works_as_an_overlay():
         assert c["control"]["n_values"] == [2.0]
         assert (c["montecarlo"]["samples"], c["montecarlo"]["material_samples"]) == (200, 40)
         assert c["simulation"]["t_end"] == 20.0
-    assert configs["uniform_low"]["damping"] == {**cfg["damping"], "method": "uniform", "ratio": 0.005}
+    assert configs["uniform_low"]["damping"] == {**cfg["damping"], "method": "uniform", "ratio": 0.01}

@@ -3,21 +3,23 @@
 * Two clean runs of the tiny pipeline (one local, one through the
   cluster-generic executor, see test_cluster_generic.py) give identical data
   and attributes in every NetCDF (compared with xarray) and identical tables.
-* A run killed with SIGKILL in the middle (Snakemake gets no chance to clean
-  up, so only the atomic writes protect the outputs) leaves no file that
-  looks complete but is not; rerunning completes it, and the results equal a
+* A run killed with SIGKILL in the middle of rebuilding one scenario
+  (Snakemake gets no chance to clean up, so only the atomic writes protect the
+  outputs) leaves no file that looks complete but is not; rerunning completes it, and the results equal a
   clean run's.
 """
 
 from __future__ import annotations
 
+import shutil
+
 import pytest
 import xarray as xr
 from conftest import (
     artifacts,
+    copy_run,
     final_targets_missing,
     kill_group,
-    make_workflow,
     run_snakemake,
     start_snakemake,
     tail,
@@ -59,10 +61,14 @@ def _valid(path):
 
 
 def test_killed_run_resumes_to_the_clean_result(tiny_run, tmp_path):
-    wd = make_workflow(tmp_path / "wf")
+    # The tiny run with one scenario's results removed: its jobs (a third of the DAG, every
+    # kind of stage) and the map after them are to be rebuilt. The run is killed once the
+    # first of them are written, in the middle of that part of the DAG.
+    wd = copy_run(tiny_run, tmp_path / "wf")
+    scope = wd / "results" / "scenarios" / "same"
+    shutil.rmtree(scope)
     proc = start_snakemake(wd, "--cores", "2")
-    # Kill once the first per-n artifacts are written, in the middle of the DAG.
-    started = wait_for(lambda: len(artifacts(wd)) >= 2 or proc.poll() is not None, timeout=300)
+    started = wait_for(lambda: len(list(scope.rglob("*.nc"))) >= 2 or proc.poll() is not None, timeout=300)
     kill_group(proc)
     out = proc.stdout.read()
     assert started and proc.returncode != 0, "the run finished before it could be killed:\n" + tail(out)

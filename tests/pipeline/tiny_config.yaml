@@ -3,9 +3,7 @@
 # (merged onto config/config.yaml as every overlay is; `piezofgm check-config
 # config/config.yaml tests/pipeline/tiny_config.yaml` prints what it builds).
 # The smallest sets of n the consistency checks allow, few samples, short
-# horizons and coarse grids: the paper case and two tiny scenarios. As an
-# overlay: 60 jobs, 9 min 21 s on a 2-core machine shared with other work
-# (the longest job, the robust synthesis of uniform_low, 245 s).
+# horizons and coarse grids: the paper case and two tiny scenarios.
 modal:
   n_values: [0.0, 2.0]
   shape_points: 41
@@ -34,7 +32,8 @@ figures:
   fig4_n: [2.0]
   fig8_n: [2.0]
   fig10_n: [2.0]
-# Two tiny scenarios: uniform_low reads the damping (uniform 0.5 %) and the effort weight (1e-8)
+# Two tiny scenarios: uniform_low reads the damping (uniform 1 %: below the Rayleigh
+# default's on every mode above the second) and the effort weight (1e-8)
 # otherwise; same overrides keys with the values they already have (its artifacts equal the paper
 # case's in data). study.scenarios selects them alone: as an overlay, the default study's grids
 # stay in the merged configuration but are not built, and the two scenarios keep config.yaml's
@@ -46,7 +45,7 @@ scenario_defaults:
   control: {n_values: [2.0], on_infeasible: record}
 scenarios:
   uniform_low:
-    damping: {method: uniform, ratio: 0.005}   # at 0.2 % the search finds no robust controller
+    damping: {method: uniform, ratio: 0.01}   # its robust design succeeds at the first search (0.5 %: after three)
     control: {effort_weight: 1.0e-8}
   same:
     damping: {method: modal_ratios}

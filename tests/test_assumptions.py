@@ -174,3 +174,20 @@ def test_an_uncertified_scenario_is_never_best_even_with_fewer_overrides():
     verdicts = {"paper": {a: True, CERT: False}, "s": {a: False, CERT: True}}
     rank = best_scenario(_map_rows(verdicts, ov))
     assert [r["scenario"] for r in rank.rows] == ["s", "paper"]
+
+
+UNDECIDED = [_row(CERT, "", metric="not evaluated: solver failure (no proof either way): Solver 'CLARABEL' failed")]
+
+
+def test_an_undecided_design_names_its_reason_once():
+    # the claims table of a scenario whose robust synthesis failed numerically says "not evaluated: <why>"
+    # itself: the map keeps that text instead of prefixing a second "not evaluated: ..."
+    claims = {"paper": PAPER, "uniform_0.0005": UNDECIDED}
+    overrides = {"paper": {}, "uniform_0.0005": {"damping.method": "uniform", "damping.ratio": 0.0005}}
+    m = assumption_map(claims, overrides)
+    cert = _by(m, "uniform_0.0005", CERT)
+    assert cert["holds"] == ""
+    assert cert["metric"] == "not evaluated: solver failure (no proof either way): Solver 'CLARABEL' failed"
+    stab = _by(m, "uniform_0.0005", f"{STAB} (n = 2)")
+    assert stab["metric"] == ("not evaluated: robust synthesis without a controller (n = 2): "
+                              "solver failure (no proof either way): Solver 'CLARABEL' failed")

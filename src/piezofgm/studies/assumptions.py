@@ -235,7 +235,7 @@ def _row(scenario: str, overrides: str, key: str, r: Mapping | None, proto: Mapp
     if r["cut"]:
         metric = f"{metric} [in this scenario: {r['cut']}]"
     holds = _verdict(r.get("holds"))
-    if holds == "" and not _reported(r):
+    if holds == "" and not _reported(r) and not metric.startswith("not evaluated: "):  # else it says why
         metric = f"not evaluated: {_no_verdict_reason(key, r)}; {metric}"
     return {**base, "metric": metric, "value": r.get("value", ""), "threshold": r.get("threshold", ""),
             "holds": holds}

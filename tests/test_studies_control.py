@@ -330,3 +330,23 @@ def test_a_record_reads_the_same_from_its_file_as_from_its_dataset(tmp_path, fea
     expected = feasible != 0
     assert is_feasible(xr.load_dataset(path)) is expected
     assert is_feasible(path) is expected and is_feasible(str(path)) is expected
+
+
+def test_closed_loop_of_a_design_without_controller_has_no_responses(modal):
+    # the robust synthesis wrote a record without a controller: its entries are NaN and designed = 0,
+    # while the nominal design's closed loop is the one computed with any robust controller at all
+    from piezofgm.studies.closedloop import closed_loop_responses
+    from piezofgm.studies.synthesis_records import infeasible_record
+
+    K = control.ss([], [], [], [[-1e3]])  # static output feedback V = -1000 v_s
+    kw = dict(modes=MODES, t_end=0.5, dt=1e-3, w_min=1.0, w_max=1e4, w_points=60, settling_band=0.02,
+              impulse=1.0)
+    record = infeasible_record("robust", 2.0, "Solver 'CLARABEL' failed", outcome="solver_failure")
+    both = closed_loop_responses(modal, {"nominal": K, "robust": K}, **kw)
+    alone = closed_loop_responses(modal, {"nominal": K, "robust": record}, **kw)
+    assert both["designed"].values.tolist() == [1, 1, 1]
+    assert alone["designed"].values.tolist() == [1, 1, 0]
+    for var in ("spectral_abscissa", "band_peak_ratio", "peak_V", "peak_y", "settling_time", "y_impulse"):
+        assert alone[var].sel(controller="robust").isnull().all(), var
+        assert alone[var].sel(controller="nominal").equals(both[var].sel(controller="nominal")), var
+    assert alone["stable"].sel(controller="robust").values.tolist() == [0, 0]

@@ -244,6 +244,8 @@ class ClosedLoop:
     T_FY_AT_MODES = Var("T_fy_at_modes", "m/N", "|T_fy| at the FE natural frequencies")
     SPECTRAL_ABSCISSA = Var("spectral_abscissa", "1/s", "largest real part of the poles")
     STABLE = Var("stable", "1", "closed loop stable (1) or not (0)")
+    DESIGNED = Var("designed", "1", "the controller exists (1), or its synthesis record holds none (0: its "
+                                    "responses are NaN)")
     DIVERGENCE_TIME = Var("divergence_time", "s",
                           "time from which an unstable response is cut (nan: not cut)")
     PEAK_Y = Var("peak_y", "m", "peak |y| of the impulse response")

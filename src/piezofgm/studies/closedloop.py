@@ -4,7 +4,10 @@ Models: reduced (design model) and full order; controllers: none (open loop),
 nominal, robust. A closed loop that is unstable (spillover of the nominal
 controller on the full model, say) is a result: it is stored with its flag,
 and its time response is cut (NaN) from the first sample where |y| exceeds
-:data:`DIVERGENCE_FACTOR` x the open-loop peak of the same model.
+:data:`DIVERGENCE_FACTOR` x the open-loop peak of the same model. A design
+whose synthesis record holds no controller (``control.on_infeasible:
+record``) has NaN responses and ``designed`` = 0, so that the claims of the
+other design are still evaluated.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from piezofgm.io.names import Synthesis
 from piezofgm.models.metrics import peak, settling_time
 from piezofgm.models.simulation import cut_divergent, frequency_samples, impulse_samples
 from piezofgm.models.statespace import closed_loop, modal_state_space, spectral_abscissa, statespace_from_dataset
+from piezofgm.studies.synthesis_records import is_feasible
 
 __all__ = ["closed_loop_responses", "band_edges", "DIVERGENCE_FACTOR"]
 
@@ -55,6 +59,17 @@ def _grids(modal: ModalResult, t_end, dt, w_min, w_max, w_points):
     return t, w, w_ext
 
 
+def _controller(K, kind: str, case: str) -> control.StateSpace | None:
+    """The controller of a design, or None if its synthesis record holds none."""
+    if isinstance(K, xr.Dataset):
+        if not is_feasible(K):
+            _LOG.warning("%s: the %s design has no controller (synthesis outcome %s): its responses are NaN",
+                         case, kind, K.attrs.get("outcome", "not_found"))
+            return None
+        return statespace_from_dataset(K, Synthesis.CONTROLLER)
+    return K
+
+
 def _responses(G: Mapping, K: Mapping, modal: ModalResult, t, w, w_ext, impulse: float, case: str) -> dict:
     nm, nc, nt, nw, nmode = len(MODELS), len(CONTROLLERS), t.size, w.size, modal.n_modes
     out = {"y": np.full((nm, nc, nt), np.nan), "V": np.zeros((nm, nc, nt)), "T": np.zeros((nm, nc, nw)),
@@ -66,6 +81,10 @@ def _responses(G: Mapping, K: Mapping, modal: ModalResult, t, w, w_ext, impulse:
         Gm = G[mname]
         i_f = list(Gm.input_labels).index("f")
         for b, cname in enumerate(CONTROLLERS):
+            if cname != "open_loop" and K[cname] is None:  # no controller: no responses
+                for key in ("V", "T", "Tv", "band", "at_modes", "absc"):
+                    out[key][a, b] = np.nan
+                continue
             if cname == "open_loop":
                 sys = Gm
                 with np.errstate(all="ignore"):
@@ -120,10 +139,12 @@ def closed_loop_responses(
     ----------
     modal : ModalResult or xarray.Dataset
         The modal data (or the modal stage's dataset).
-    controllers : mapping of str to control.StateSpace or xarray.Dataset
+    controllers : mapping of str to control.StateSpace, xarray.Dataset or None
         ``"nominal"`` and ``"robust"``: controllers from the sensor voltage
         to the actuator voltage (:func:`piezofgm.models.statespace.closed_loop`),
-        or the synthesis stage's datasets holding them.
+        or the synthesis stage's datasets holding them. None, or a synthesis
+        record without a controller (:func:`~piezofgm.studies.synthesis_records.is_feasible`
+        False), stands for a design that has none: its responses are NaN.
     modes : int
         Modes of the reduced (design) model.
     t_end, dt : float
@@ -141,7 +162,9 @@ def closed_loop_responses(
     -------
     xarray.Dataset
         Responses, band peaks, stability, peaks and settling times on
-        (model, controller, ...) (:class:`piezofgm.io.names.ClosedLoop`).
+        (model, controller, ...) (:class:`piezofgm.io.names.ClosedLoop`);
+        ``designed`` on (controller) is 0 for a design without a controller
+        (its values NaN, ``stable`` 0).
 
     Examples
     --------
@@ -153,16 +176,21 @@ def closed_loop_responses(
     ...                            w_min=1.0, w_max=1e3, w_points=50, settling_band=0.02, impulse=1.0)
     >>> float(abs(ds.y_impulse.sel(controller="nominal") - ds.y_impulse.sel(controller="open_loop")).max())
     0.0
+    >>> ds = closed_loop_responses(modal_database({"beam": {"elements": 4}}, 1.0),
+    ...                            {"nominal": K0, "robust": None}, modes=2, t_end=0.1, dt=1e-3,
+    ...                            w_min=1.0, w_max=1e3, w_points=50, settling_band=0.02, impulse=1.0)
+    >>> ds.designed.values.tolist(), bool(ds.spectral_abscissa.sel(controller="robust").isnull().all())
+    ([1, 1, 0], True)
     """
     if isinstance(modal, xr.Dataset):
         modal = ModalResult.from_dataset(modal)
     missing = [c for c in CONTROLLERS[1:] if c not in controllers]
     if missing:
         raise ValueError(f"controllers: missing {missing} (need {list(CONTROLLERS[1:])})")
-    controllers = {c: statespace_from_dataset(K, Synthesis.CONTROLLER) if isinstance(K, xr.Dataset) else K
-                   for c, K in controllers.items()}
     n = float(modal.n)
     case = f"stage closedloop, n = {n:g}"
+    controllers = {c: _controller(K, c, case) for c, K in controllers.items()}
+    designed = np.array([1] + [int(controllers[c] is not None) for c in CONTROLLERS[1:]], dtype=np.int8)
     modes = int(modes)
     G = {"reduced": modal_state_space(modal, modes), "full": modal_state_space(modal)}
     t, w, w_ext = _grids(modal, t_end, dt, w_min, w_max, w_points)
@@ -173,9 +201,11 @@ def closed_loop_responses(
     pk_V = peak(np.where(np.isfinite(r["V"]), r["V"], 0.0))
     ts = settling_time(t, yf, band=settling_band)
     ts = np.where(stable == 1, ts, np.inf)
+    absent = designed == 0
+    pk_y[:, absent], pk_V[:, absent], ts[:, absent] = np.nan, np.nan, np.nan  # y, V: NaN already
     ratio_band = r["band"] / r["band"][:, :1, :]
     for a, mname in enumerate(MODELS):
-        for b in range(1, len(CONTROLLERS)):
+        for b in np.flatnonzero(designed[1:] == 1) + 1:
             _LOG.info("%s: %s on %s model: stable %d, peak |y| %.4g m, peak |V| %.4g V, settling %.4g s, "
                       "max band-peak ratio CL/OL %.3f dB", case, CONTROLLERS[b], mname, stable[a, b],
                       pk_y[a, b], pk_V[a, b], ts[a, b], 20 * np.log10(ratio_band[a, b].max()))
@@ -190,6 +220,7 @@ def closed_loop_responses(
         CL.T_FY_AT_MODES: CL.T_FY_AT_MODES.variable(mcm, r["at_modes"]),
         CL.SPECTRAL_ABSCISSA: CL.SPECTRAL_ABSCISSA.variable(mc, r["absc"]),
         CL.STABLE: CL.STABLE.variable(mc, stable),
+        CL.DESIGNED: CL.DESIGNED.variable(("controller",), designed),
         CL.DIVERGENCE_TIME: CL.DIVERGENCE_TIME.variable(mc, r["div_t"]),
         CL.PEAK_Y: CL.PEAK_Y.variable(mc, pk_y),
         CL.PEAK_V: CL.PEAK_V.variable(mc, pk_V),

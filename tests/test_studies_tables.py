@@ -240,3 +240,41 @@ def test_control_claims_spillover_by_instability_alone():
     spill = by["nominal controller excites higher modes of the full model (spillover) (n = 3)"]
     assert spill["value"] == pytest.approx(20 * np.log10(1.05)) and spill["holds"] is True  # 0.42 dB, unstable
     assert by["nominal controller destabilises the full model (n = 3)"]["holds"] is True
+
+
+def _without(controller):
+    """The closed loop of :func:`_claims_inputs` as the closedloop stage writes it when ``controller`` has no
+    controller: its entries NaN, ``designed`` 0."""
+    cls, reds = _claims_inputs()
+    cl = cls[0].copy(deep=True)
+    for var in ("band_peak_ratio", "spectral_abscissa", "peak_V"):
+        cl[var].loc[dict(controller=controller)] = np.nan
+    cl["designed"] = ("controller", np.array([c != controller for c in HINF], np.int8))
+    return [cl], reds
+
+
+def test_control_claims_of_a_closed_loop_without_robust_controller():
+    rows = control_claims(*_without("robust"), thickness=0.01, max_field=30.0).rows
+    by = {r["claim"]: r for r in rows}
+    # the nominal claims of Figs. 5-6 keep their verdicts: ratio 0.5 on modes 1-2 (-6.02 dB <= -3 dB),
+    # ratio 2 on mode 3 of the full model (+6.02 dB > 1 dB), spectral abscissa -1 (stable)
+    for k in (1, 2):
+        row = by[f"nominal controller suppresses mode {k} on the reduced model (n = 3)"]
+        assert row["value"] == pytest.approx(-6.0206, abs=1e-4) and row["holds"] is True
+    spill = by["nominal controller excites higher modes of the full model (spillover) (n = 3)"]
+    assert spill["value"] == pytest.approx(6.0206, abs=1e-4) and spill["holds"] is True
+    destab = by["nominal controller destabilises the full model (n = 3)"]
+    assert destab["value"] == -1.0 and destab["holds"] is False
+    # no claim of the robust controller (no NaN verdicts), the truncation bounds and the nominal voltages stay
+    assert not [c for c in by if "robust controller" in c]
+    assert by["peak actuator voltage, nominal controller on the full model (n = 3)"]["value"] == 7.0
+    assert by["the paper's e(s) bounds our truncation error V -> y at every frequency (n = 3)"]["holds"] is False
+    assert len(rows) == 4 + 2 * 2 + 2 + 4
+
+
+def test_control_claims_of_a_closed_loop_without_nominal_controller():
+    by = {r["claim"]: r for r in control_claims(*_without("nominal"), thickness=0.01, max_field=30.0).rows}
+    assert not [c for c in by if "nominal controller" in c]
+    assert by["robust controller stabilises the full model (n = 3)"]["holds"] is True
+    assert by["robust controller suppresses mode 2 on the full model (n = 3)"]["holds"] is True
+

@@ -11,6 +11,11 @@ Thresholds are fixed in advance (not from the results), each with its reason:
   (about 0.2 dB). "Excites" also holds if the loop is unstable.
 - a peak field above ``piezo.max_field`` (V/um) flags a design that the
   actuator layer could not carry at the configured impulse.
+
+A design without a controller (``designed`` = 0 in the closedloop artifact:
+its synthesis record holds none) states none of its claims here; the claims
+of the other design and the truncation bounds are evaluated as usual, and
+the tables and the assumption map say why the missing ones are not evaluated.
 """
 
 from __future__ import annotations
@@ -38,10 +43,15 @@ def _db(x) -> float:
     return float(20.0 * np.log10(x))
 
 
+def _designed(ds: xr.Dataset, ctrl: str) -> bool:
+    """Whether the closed loop holds a controller ``ctrl`` (artifacts without ``designed``: always)."""
+    return CL.DESIGNED not in ds or bool(int(ds[CL.DESIGNED].sel(controller=ctrl)))
+
+
 def _voltage_claims(add, ds: xr.Dataset, thickness: float, max_field: float) -> None:
     """Peak voltages of the nominal and robust controllers, in physical terms."""
     impulse = float(ds[CL.IMPULSE])
-    for ctrl in ("nominal", "robust"):
+    for ctrl in [c for c in ("nominal", "robust") if _designed(ds, c)]:
         pv = float(ds[CL.PEAK_V].sel(model="full", controller=ctrl))
         field = field_V_per_um(pv, thickness)
         what = f"{ctrl} controller on the full model"
@@ -95,6 +105,17 @@ def _case_claims(ds: xr.Dataset, dr: xr.Dataset, thickness: float, max_field: fl
                      "value": float(value), "threshold": threshold,
                      "holds": None if holds is None else bool(holds)})
 
+    if _designed(ds, "nominal"):
+        _nominal_claims(add, r, absc, m)
+    if _designed(ds, "robust"):
+        _robust_claims(add, r, absc, m)
+    _bound_claims(add, dr)
+    _voltage_claims(add, ds, thickness, max_field)
+    return rows
+
+
+def _nominal_claims(add, r: xr.DataArray, absc: xr.DataArray, m: int) -> None:
+    """Suppression on the reduced model, spillover and destabilisation on the full model (Figs. 5-6)."""
     for k in range(1, m + 1):
         val = _db(r.sel(model="reduced", controller="nominal", mode=k))
         add(f"nominal controller suppresses mode {k} on the reduced model", "6.2, Fig. 5",
@@ -107,6 +128,10 @@ def _case_claims(ds: xr.Dataset, dr: xr.Dataset, thickness: float, max_field: fl
         f"> {CHANGE_DB:g} or unstable", (val > CHANGE_DB) or absc_nf >= 0)
     add("nominal controller destabilises the full model", "6.2, Fig. 6",
         "spectral abscissa, nominal controller on the full model (1/s)", absc_nf, ">= 0", absc_nf >= 0)
+
+
+def _robust_claims(add, r: xr.DataArray, absc: xr.DataArray, m: int) -> None:
+    """Stability, no amplification and suppression of the robust controller on the full model (Figs. 8-9)."""
     absc_rf = float(absc.sel(model="full", controller="robust"))
     add("robust controller stabilises the full model", "6.3, Figs. 8-9",
         "spectral abscissa, robust controller on the full model (1/s)", absc_rf, "< 0", absc_rf < 0)
@@ -119,9 +144,6 @@ def _case_claims(ds: xr.Dataset, dr: xr.Dataset, thickness: float, max_field: fl
         add(f"robust controller suppresses mode {k} on the full model", "6.3, Fig. 9",
             f"band-peak |T_fy| closed/open loop at mode {k}, full model (dB)", val,
             f"<= {SUPPRESS_DB:g}", val <= SUPPRESS_DB)
-    _bound_claims(add, dr)
-    _voltage_claims(add, ds, thickness, max_field)
-    return rows
 
 
 def control_claims(closedloop: Sequence[xr.Dataset], reduction: Sequence[xr.Dataset], *,
@@ -146,7 +168,8 @@ def control_claims(closedloop: Sequence[xr.Dataset], reduction: Sequence[xr.Data
         robust controller, the truncation bounds e(s), and the peak voltages
         (reported, ``holds`` None) also per unit impulse, as a field over
         ``thickness`` (flagged above ``max_field``) and as the impulse at which
-        the field reaches ``max_field``.
+        the field reaches ``max_field``. The claims of a controller that a
+        closed loop does not hold (``designed`` 0) are left out.
 
     Examples
     --------

@@ -155,3 +155,11 @@ def test_written_files_follow_the_umask(tmp_path, mask):
         os.umask(old)
     for f in (target, tmp_path / "t.csv"):
         assert f.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_csv_rows_reads_every_file_in_order_and_nothing_for_no_input(tmp_path):
+    (tmp_path / "a.csv").write_text("claim,holds\nA,True\nB,\n")
+    (tmp_path / "b.csv").write_text("claim,holds\nC,False\n")
+    rows = pipeline_io.csv_rows([tmp_path / "a.csv", tmp_path / "b.csv"])
+    assert rows == [{"claim": "A", "holds": "True"}, {"claim": "B", "holds": ""}, {"claim": "C", "holds": "False"}]
+    assert pipeline_io.csv_rows([]) == []

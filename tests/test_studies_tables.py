@@ -278,3 +278,39 @@ def test_control_claims_of_a_closed_loop_without_nominal_controller():
     assert by["robust controller stabilises the full model (n = 3)"]["holds"] is True
     assert by["robust controller suppresses mode 2 on the full model (n = 3)"]["holds"] is True
 
+
+@pytest.mark.parametrize("outcome, reason, robust_text", [
+    ("infeasible", "Parrott's bound 1.38 at 39.3 rad/s",
+     "not evaluated: robust synthesis infeasible: no controller exists (proof): Parrott's bound 1.38 at 39.3 rad/s"),
+    ("solver_failure", "Solver 'CLARABEL' failed",
+     "not evaluated: robust synthesis without a controller: solver failure (no proof either way): "
+     "Solver 'CLARABEL' failed"),
+    ("not_verified", "unstable at vertex 3",
+     "not evaluated: robust synthesis without a controller: no controller passed the verification "
+     "(no proof either way): unstable at vertex 3"),
+])
+def test_a_scenario_without_robust_controller_keeps_its_nominal_claims(outcome, reason, robust_text):
+    from piezofgm.studies.assumptions import assumption_map
+    from piezofgm.studies.scenarios import infeasible_tables
+    from piezofgm.studies.synthesis_records import infeasible_record
+
+    certificate = {"value": 1.38} if outcome == "infeasible" else None
+    records = [xr.Dataset({"n": 3.0}, attrs={"kind": "nominal"}),  # a controller (no "feasible" = 0)
+               infeasible_record("robust", 3.0, reason, outcome=outcome, certificate=certificate)]
+    fragment = control_claims(*_without("robust"), thickness=0.01, max_field=30.0).rows
+    comparison, claims = infeasible_tables(records, fragment)
+    assert comparison.rows == []
+    by = {r["claim"]: r for r in claims.rows}
+    assert by["nominal controller certified (LMI search), n = 3"]["holds"] is True
+    robust = by["robust controller certified (LMI search), n = 3"]
+    assert robust["holds"] == (False if outcome == "infeasible" else "")
+    spill = "nominal controller excites higher modes of the full model (spillover) (n = 3)"
+    destab = "nominal controller destabilises the full model (n = 3)"
+    assert by[spill]["holds"] is True and by[destab]["holds"] is False
+    # in the map, the nominal claims have their verdicts; the robust ones are not evaluated, and say why
+    paper = control_claims(*_claims_inputs(), thickness=0.01, max_field=30.0).rows
+    m = assumption_map({"paper": paper, "s": claims.rows}, {"paper": {}, "s": {"damping.ratio": 0.002}})
+    row = {r["claim"]: r for r in m.rows if r["scenario"] == "s"}
+    assert row[spill]["holds"] is True and row[destab]["holds"] is False
+    stab = row["robust controller stabilises the full model (n = 3)"]
+    assert stab["holds"] == "" and stab["metric"] == robust_text

@@ -1,6 +1,8 @@
 # Stage `closedloop` (one job per n of control.n_values and scope): impulse and
 # frequency responses of the reduced and full models, open loop and with the
-# nominal and robust controllers; and the claims fragment of the control stages.
+# nominal and robust controllers (a design whose synthesis record holds no
+# controller has NaN responses); and the claims fragment of the control stages,
+# which leaves out the claims of a design without controller.
 # With loads.impulse_match the impulse is read from the scope's lqr artifact
 # (impulse_input, impulse_param in modal_common.smk).
 

@@ -224,14 +224,20 @@ def scope_feasible(scope):
 
 
 def tables_input(stage):
-    """The artifacts of one stage for every n of the scope; none for a scope
-    without controllers (its tables read the synthesis records alone)."""
+    """The artifacts of one stage for every n of the scope. A scope in which a
+    design has no controller reads the synthesis records and the claims of the
+    closed loops (those of the designs that have one: the closedloop stage
+    leaves the others out), unless its impulse comes from the lqr stage, which
+    needs every robust controller; none of the other stages."""
 
     def files(wc):
+        if stage == "control_claims":
+            matched = scope_config(wc)["loads"]["impulse_match"] is not None
+            if matched and not scope_feasible(wc):
+                return []
+            return [f"{wc.scope}/claims/control_claims.csv"]
         if not scope_feasible(wc):
             return []
-        if stage == "control_claims":
-            return [f"{wc.scope}/claims/control_claims.csv"]
         if (
             stage == "margins_check"
         ):  # not read: the samples' check is part of a scope's results

@@ -1,4 +1,4 @@
-"""The Snakemake side of a stage script: its params as plain data, and its log.
+"""The Snakemake side of a stage script: its params as plain data, its CSV inputs, and its log.
 
 Everything else a script needs is in the library: artifact writing and
 provenance in :mod:`piezofgm.io.artifacts`, the job's log in :mod:`piezofgm.io.logs`.
@@ -6,6 +6,7 @@ provenance in :mod:`piezofgm.io.artifacts`, the job's log in :mod:`piezofgm.io.l
 
 from __future__ import annotations
 
+import csv
 import logging
 
 import xarray as xr
@@ -22,6 +23,15 @@ def params_dict(snakemake) -> dict:
 def study_kwargs(params: dict, *drop: str) -> dict:
     """The params a study function takes: all but the code digest, the config paths and ``drop``."""
     return {k: v for k, v in params.items() if k not in NON_STUDY_PARAMS and k not in drop}
+
+
+def csv_rows(paths) -> list[dict]:
+    """The rows of the CSV files at ``paths`` (an input list, possibly empty), one file after the other."""
+    rows: list[dict] = []
+    for path in paths:
+        with open(path, newline="") as fh:
+            rows += list(csv.DictReader(fh))
+    return rows
 
 
 def stage_impulse(snakemake, params: dict) -> float:

@@ -1,7 +1,5 @@
 """Stage `tables`: the control comparison table and the complete claims table (piezofgm.studies.tables)."""
 
-import csv
-
 import xarray as xr
 
 import pipeline_io
@@ -20,13 +18,12 @@ def main(snakemake):
     out = snakemake.output
     records = [xr.load_dataset(f) for f in snakemake.input.synthesis]
     feasible = all(is_feasible(ds) for ds in records)
-    if not feasible:  # a scope whose designs found no verified controller
-        comparison, claims = infeasible_tables(records)
+    fragment = pipeline_io.csv_rows(snakemake.input.control_claims)  # none where no closed loop is built
+    if not feasible:  # a scope in which a design found no verified controller
+        comparison, claims = infeasible_tables(records, fragment)
     else:
         inputs = {key: [xr.load_dataset(f) for f in snakemake.input[key]]
                   for key in ("closedloop", "montecarlo", "margins", "lqr")}
-        with open(snakemake.input.control_claims[0], newline="") as fh:
-            fragment = list(csv.DictReader(fh))
         comparison, claims = tables(**inputs, fragment=fragment, params=params)
     for r in claims.rows:
         log.info("%s: %s = %s -> %s", r["claim"], r["metric"], r.get("value", ""), r["holds"])

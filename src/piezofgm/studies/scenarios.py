@@ -344,7 +344,7 @@ NO_COMPARISON = ("No controller comparison: a design of this scenario found no v
                  "(claims.csv states which, and why).\n")
 
 
-def infeasible_tables(records: Sequence[xr.Dataset]):
+def infeasible_tables(records: Sequence[xr.Dataset], fragment: Sequence[Mapping[str, Any]] = ()):
     """The tables of a scope in which a design found no verified controller.
 
     Parameters
@@ -352,6 +352,11 @@ def infeasible_tables(records: Sequence[xr.Dataset]):
     records : sequence of xarray.Dataset
         The scope's synthesis artifacts (``control.on_infeasible: record``):
         controllers and records with ``feasible`` = 0 and the ``reason``.
+    fragment : sequence of mapping, optional
+        The rows of the scope's ``control_claims`` stage
+        (:func:`piezofgm.studies.claims.control_claims`: the claims of the
+        designs that have a controller, and the truncation bounds), if it was
+        built; empty for none.
 
     Returns
     -------
@@ -360,7 +365,10 @@ def infeasible_tables(records: Sequence[xr.Dataset]):
         and the claims: one row per design, ``<kind> controller certified
         (LMI search), n = <n>``: True with a controller, False only where the
         record proves that none exists (outcome ``infeasible``), not evaluated
-        (empty) for the undecided outcomes; the reason in the metric.
+        (empty) for the undecided outcomes; the reason in the metric. Then
+        the rows of ``fragment`` as they are (``paper_value`` empty): where the
+        nominal design has a controller and the robust one has none, the
+        nominal claims of Figs. 5-6 keep their verdicts.
 
     Examples
     --------
@@ -374,6 +382,12 @@ def infeasible_tables(records: Sequence[xr.Dataset]):
     ...                                                  outcome="solver_failure")])
     >>> claims.rows[0]["holds"], claims.rows[0]["metric"]
     ('', 'not evaluated: solver failure (no proof either way): the solver failed')
+    >>> spill = {"claim": "nominal controller destabilises the full model (n = 2)", "paper_section": "6.2, Fig. 6",
+    ...          "metric": "spectral abscissa (1/s)", "value": "0.5", "threshold": ">= 0", "holds": "True"}
+    >>> _, claims = infeasible_tables([infeasible_record("robust", 2.0, "the solver failed",
+    ...                                                  outcome="solver_failure")], [spill])
+    >>> [(r["claim"], r["holds"]) for r in claims.rows][1:]
+    [('nominal controller destabilises the full model (n = 2)', 'True')]
     """
     from piezofgm.io.names import Synthesis
     from piezofgm.studies.synthesis_records import OUTCOME_TEXT, is_feasible
@@ -393,6 +407,7 @@ def infeasible_tables(records: Sequence[xr.Dataset]):
         rows.append({"claim": f"{kind} controller certified (LMI search), n = {float(ds[Synthesis.N]):g}",
                      "paper_section": "5, 6", "metric": metric, "value": int(ok), "paper_value": "",
                      "threshold": 1, "holds": holds})
+    rows += [{**{k: r.get(k, "") for k in CLAIMS_COLUMNS}, "paper_value": ""} for r in fragment]
     comparison = Table([], COMPARISON_COLUMNS, "Controllers compared on the full-order model (none: a design "
                                                "found no verified controller)")
     return comparison, Table(rows, CLAIMS_COLUMNS, "Claims of the paper and their verdicts in this reproduction")

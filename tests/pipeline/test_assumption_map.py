@@ -21,6 +21,8 @@ import xarray as xr
 
 from conftest import read_config
 
+from piezofgm.studies.synthesis_records import is_feasible
+
 pytestmark = pytest.mark.pipeline
 
 STABILISES = "robust controller stabilises the full model (n = {n})"
@@ -87,31 +89,30 @@ def test_every_scenario_of_the_tiny_config_is_in_the_map(map_run):
 
 def test_stability_verdicts_agree_with_a_direct_eigenvalue_check(map_run):
     _, rows, scopes = _scopes(map_run)
-    verdict = {(r["scenario"], r["claim"]): r["holds"] for r in rows}
+    cell = {(r["scenario"], r["claim"]): r for r in rows}
     checked = 0
     for s, scope in scopes.items():
-        if not (scope / "closedloop").is_dir():     # no certified controller: nothing to check, nothing claimed
-            cells = [r for r in rows if r["scenario"] == s and r["claim"].startswith("robust controller stabilises")]
-            assert cells and all(r["holds"] == "" and "synthesis infeasible" in r["metric"] for r in cells), s
-            continue
-        for path in sorted((scope / "closedloop").glob("closedloop_n*.nc")):
-            n = path.stem.removeprefix("closedloop_n")
+        for path in sorted((scope / "synthesis").glob("robust_n*.nc")):
+            n = path.stem.removeprefix("robust_n")
             modal = xr.load_dataset(scope / "modal" / f"modal_n{n}.nc")
-            robust = _controller(xr.load_dataset(scope / "synthesis" / f"robust_n{n}.nc"), "K")
-            nominal = _controller(xr.load_dataset(scope / "synthesis" / f"nominal_n{n}.nc"), "K")
-            rob, nom = _abscissa(modal, robust), _abscissa(modal, nominal)
-            assert min(abs(rob), abs(nom)) > 1e-9, f"{s}, n = {n}: a loop on the stability boundary"
-            assert verdict[(s, STABILISES.format(n=n))] == str(rob < 0), (s, n, rob)
-            assert verdict[(s, DESTABILISES.format(n=n))] == str(nom >= 0), (s, n, nom)
-            checked += 1
-    assert checked >= 2
+            for kind, claim, unstable in (("robust", STABILISES, False), ("nominal", DESTABILISES, True)):
+                design = xr.load_dataset(scope / "synthesis" / f"{kind}_n{n}.nc")
+                row = cell[(s, claim.format(n=n))]
+                if not is_feasible(design):     # no controller: nothing to check, nothing claimed
+                    assert row["holds"] == "" and row["metric"].startswith("not evaluated: "), (s, n, kind)
+                    continue
+                absc = _abscissa(modal, _controller(design, "K"))
+                assert abs(absc) > 1e-9, f"{s}, n = {n}: a {kind} loop on the stability boundary"
+                assert row["holds"] == str((absc >= 0) == unstable), (s, n, kind, absc)
+                checked += 1
+    assert checked >= 4
 
 
 def test_stability_boundary_agrees_with_a_direct_eigenvalue_check(map_run):
     cfg, _, scopes = _scopes(map_run)
     checked = 0
     for s, scope in scopes.items():
-        if not (scope / "closedloop").is_dir():
+        if not all(is_feasible(p) for p in (scope / "synthesis").glob("*_n*.nc")):
             assert not (scope / "stability").exists(), s
             continue
         (path,) = (scope / "stability").glob("stability_n*.nc")

@@ -160,6 +160,20 @@ def test_an_edit_that_leaves_a_design_without_controller_takes_effect_in_one_run
     rows = [r for r in _csv_rows(wd / "results" / "tables" / "assumptions.csv") if r["scenario"] == "same"]
     stab = [r for r in rows if r["claim"].startswith("robust controller stabilises the full model")]
     assert stab and all(r["holds"] == "" and "robust synthesis infeasible" in r["metric"] for r in stab), stab
+    # The nominal design keeps its controller (the edit reaches only the robust design): its closed loop is
+    # built without the robust one, and its claims (Figs. 5-6) are those of the unedited run, in the
+    # scenario's claims table and in the map.
+    loop = xr.load_dataset(wd / SAME / "closedloop" / "closedloop_n2.nc")
+    assert loop["designed"].sel(controller=["nominal", "robust"]).values.tolist() == [1, 0]
+    unedited = {r["claim"]: r for r in _csv_rows(tiny_run / SAME / "tables" / "claims.csv")}
+    nominal = [c for c in claims if c.startswith("nominal controller") and "certified" not in c]
+    assert {"nominal controller destabilises the full model (n = 2)",
+            "nominal controller excites higher modes of the full model (spillover) (n = 2)"} <= set(nominal)
+    assert all(claims[c] == unedited[c] and claims[c]["holds"] in ("True", "False") for c in nominal), nominal
+    unedited_map = {r["claim"]: r for r in _csv_rows(tiny_run / "results" / "tables" / "assumptions.csv")
+                    if r["scenario"] == "same"}
+    assert all({**r, "overrides": ""} == {**unedited_map[r["claim"]], "overrides": ""}
+               for r in rows if r["claim"] in nominal), nominal
     assert planned_job_list(wd) == []
     write_config(wd, old)
     run_snakemake(wd, "--cores", "2")

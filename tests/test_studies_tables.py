@@ -281,12 +281,12 @@ def test_control_claims_of_a_closed_loop_without_nominal_controller():
 
 @pytest.mark.parametrize("outcome, reason, robust_text", [
     ("infeasible", "Parrott's bound 1.38 at 39.3 rad/s",
-     "not evaluated: robust synthesis infeasible: no controller exists (proof): Parrott's bound 1.38 at 39.3 rad/s"),
+     "not evaluated: robust synthesis infeasible (n = 3): no controller exists (proof): Parrott's bound 1.38 at 39.3 rad/s"),
     ("solver_failure", "Solver 'CLARABEL' failed",
-     "not evaluated: robust synthesis without a controller: solver failure (no proof either way): "
+     "not evaluated: robust synthesis without a controller (n = 3): solver failure (no proof either way): "
      "Solver 'CLARABEL' failed"),
     ("not_verified", "unstable at vertex 3",
-     "not evaluated: robust synthesis without a controller: no controller passed the verification "
+     "not evaluated: robust synthesis without a controller (n = 3): no controller passed the verification "
      "(no proof either way): unstable at vertex 3"),
 ])
 def test_a_scenario_without_robust_controller_keeps_its_nominal_claims(outcome, reason, robust_text):

@@ -99,6 +99,9 @@ _NORMALISE = (
     (re.compile(r"; (?P<v>exceeded by .*)$"), ""),
 )
 _CASE = re.compile(r"\(n = (?P<n>[^)]*)\)")
+#: The case of a synthesis record's claim, "<kind> controller certified (LMI search), n = <n>"
+#: (:func:`piezofgm.studies.scenarios.infeasible_tables`).
+_RECORD_CASE = re.compile(r", n = (?P<n>\S+)$")
 #: The designs whose claim "<kind> controller certified ..." says that the synthesis found a controller.
 CERTIFIED = ("robust", "nominal")
 _WHY_MAX = 120
@@ -191,9 +194,9 @@ def infeasible_reason(rows: Sequence[Mapping[str, Any]]) -> str:
     >>> infeasible_reason([{"claim": "robust controller certified (LMI search) (n = 2)", "holds": "False",
     ...                     "metric": "no controller exists (proof): Parrott's bound 1.38"}])
     "robust synthesis infeasible (n = 2): no controller exists (proof): Parrott's bound 1.38"
-    >>> infeasible_reason([{"claim": "robust controller certified (LMI search) (n = 2)", "holds": "",
+    >>> infeasible_reason([{"claim": "robust controller certified (LMI search), n = 3", "holds": "",
     ...                     "metric": "not evaluated: solver failure (no proof either way): ..."}])
-    'robust synthesis without a controller (n = 2): solver failure (no proof either way): ...'
+    'robust synthesis without a controller (n = 3): solver failure (no proof either way): ...'
     """
     for r in rows:
         claim = str(r.get("claim", ""))
@@ -206,7 +209,7 @@ def infeasible_reason(rows: Sequence[Mapping[str, Any]]) -> str:
             if not why.startswith("not evaluated"):
                 continue
             why = why[len("not evaluated"):].lstrip(": ")
-        m = _CASE.search(claim)
+        m = _CASE.search(claim) or _RECORD_CASE.search(claim)
         case = f" (n = {m.group('n')})" if m else ""
         why = why if len(why) <= _WHY_MAX else why[: _WHY_MAX - 3] + "..."
         what = "infeasible" if holds is False else "without a controller"

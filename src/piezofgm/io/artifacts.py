@@ -353,8 +353,7 @@ def write_table(
         tmp.write_text(json.dumps(prov, indent=2, sort_keys=True) + "\n")
     if md_path is not None:
         lines = [
-            f"<!-- {title}; source: {source}; config digest {prov['config_digest']}; "
-            f"git {prov['git_revision']} -->",
+            _markdown_comment(title, source, prov),
             "",
             f"**{title}**",
             "",
@@ -364,6 +363,18 @@ def write_table(
         lines += ["| " + " | ".join(_fmt(r.get(c)) for c in columns) + " |" for r in rows]
         with atomic_path(md_path) as tmp:
             tmp.write_text("\n".join(lines) + "\n")
+
+
+def _markdown_comment(title: str, source: str, prov: Mapping[str, str]) -> str:
+    """The leading comment of a Markdown file: what it is and where it comes from."""
+    return f"<!-- {title}; source: {source}; config digest {prov['config_digest']}; git {prov['git_revision']} -->"
+
+
+def write_markdown(text: str, path, *, config: Mapping, title: str, source: str) -> None:
+    """Write a Markdown document, atomically, after a comment naming its title, source and provenance
+    (the config digest of the job's params and the git revision, as :func:`write_table` does)."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(_markdown_comment(title, source, provenance(config, title, source)) + "\n\n" + text)
 
 
 def save_figure(fig, paths: Iterable, *, dpi: int = 150) -> None:

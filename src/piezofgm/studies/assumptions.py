@@ -56,7 +56,7 @@ from piezofgm.studies.synthesis_records import OUTCOME_TEXT
 from piezofgm.studies.tables import Table
 
 __all__ = ["ASSUMPTIONS_COLUMNS", "RANKING_COLUMNS", "PAPER_FINDINGS", "PAPER_SCENARIO", "claim_key",
-           "is_paper_finding", "infeasible_reason", "assumption_map", "best_scenario", "assumptions", "short_label", "map_status",
+           "is_paper_finding", "verdict", "infeasible_reason", "assumption_map", "scored_findings", "best_scenario", "assumptions", "short_label", "map_status",
            "assumption_figure", "assumption_caption_values", "best_row", "best_values",
            "best_figure"]
 
@@ -147,8 +147,14 @@ def is_paper_finding(key: str) -> bool:
     return str(key).startswith(PAPER_FINDINGS)
 
 
-def _verdict(holds: Any) -> bool | str:
-    """``True``/``False`` from a CSV cell or a bool; ``""`` for no verdict."""
+def verdict(holds: Any) -> bool | str:
+    """``True``/``False`` from a CSV cell or a bool; ``""`` for no verdict.
+
+    Examples
+    --------
+    >>> verdict("True"), verdict(False), verdict("")
+    (True, False, '')
+    """
     if isinstance(holds, bool):
         return holds
     text = "" if holds is None else str(holds).strip()
@@ -198,7 +204,7 @@ def infeasible_reason(rows: Sequence[Mapping[str, Any]]) -> str:
     for r in rows:
         claim = str(r.get("claim", ""))
         kind = next((k for k in CERTIFIED if claim.startswith(f"{k} controller certified")), None)
-        holds = _verdict(r.get("holds"))
+        holds = verdict(r.get("holds"))
         if kind is None or holds is True:
             continue
         why = str(r.get("metric", "")).strip()
@@ -234,7 +240,7 @@ def _row(scenario: str, overrides: str, key: str, r: Mapping | None, proto: Mapp
     metric = str(r.get("metric", ""))
     if r["cut"]:
         metric = f"{metric} [in this scenario: {r['cut']}]"
-    holds = _verdict(r.get("holds"))
+    holds = verdict(r.get("holds"))
     if holds == "" and not _reported(r):
         metric = f"not evaluated: {_no_verdict_reason(key, r)}; {metric}"
     return {**base, "metric": metric, "value": r.get("value", ""), "threshold": r.get("threshold", ""),
@@ -306,6 +312,43 @@ def _undecided(metric: Any) -> bool:
     return text.startswith("not evaluated: ") and any(t in text for t in OUTCOME_TEXT.values())
 
 
+def _scoring(table: Table) -> tuple[dict[str, dict[str, Any]], dict[str, str], dict[str, bool], list[str]]:
+    """The verdicts by scenario and claim, the overrides, which scenarios are certified, and the scored claims."""
+    by_s: dict[str, dict[str, Any]] = {}
+    ovs: dict[str, str] = {}
+    without: set[str] = set()  # scenarios with a design that has no controller (proven or undecided)
+    cert = tuple(f"{k} controller certified" for k in CERTIFIED)
+    for r in table.rows:
+        h = by_s.setdefault(r["scenario"], {})[r["claim"]] = verdict(r["holds"])
+        ovs[r["scenario"]] = r["overrides"]
+        if str(r["claim"]).startswith(cert) and (h is False or (h == "" and _undecided(r.get("metric", "")))):
+            without.add(r["scenario"])
+    if not by_s:
+        raise ValueError("the assumption map has no scenario")
+    certified = {s: s not in without for s in by_s}
+    pool = [v for s, v in by_s.items() if certified[s]] or list(by_s.values())
+    claims = set.intersection(*(set(v) for v in pool))
+    scored = sorted(c for c in claims if is_paper_finding(c) and all(v[c] != "" for v in pool))
+    return by_s, ovs, certified, scored
+
+
+def scored_findings(table: Table) -> list[str]:
+    """The claims :func:`best_scenario` scores: the paper findings with a verdict in every scenario with
+    certified controllers (in every scenario if none is certified), sorted.
+
+    Examples
+    --------
+    >>> rows = [{"scenario": s, "overrides": "{}", "claim": c, "holds": h} for s, c, h in
+    ...         (("paper", "robust controller stabilises the full model (n = 2)", True),
+    ...          ("paper", "robust controller stabilises the full model (n = 5)", False),
+    ...          ("s", "robust controller stabilises the full model (n = 2)", False),
+    ...          ("s", "robust controller stabilises the full model (n = 5)", ""))]
+    >>> scored_findings(Table(rows, (), ""))
+    ['robust controller stabilises the full model (n = 2)']
+    """
+    return _scoring(table)[3]
+
+
 def best_scenario(table: Table) -> Table:
     """The scenarios ranked by the paper findings that hold in them; the first is the best.
 
@@ -338,21 +381,7 @@ def best_scenario(table: Table) -> Table:
     >>> [(r["scenario"], r["findings_holding"]) for r in best_scenario(Table(rows, (), "")).rows]
     [('a', 1), ('b', 1), ('paper', 0)]
     """
-    by_s: dict[str, dict[str, Any]] = {}
-    ovs: dict[str, str] = {}
-    without: set[str] = set()  # scenarios with a design that has no controller (proven or undecided)
-    cert = tuple(f"{k} controller certified" for k in CERTIFIED)
-    for r in table.rows:
-        h = by_s.setdefault(r["scenario"], {})[r["claim"]] = _verdict(r["holds"])
-        ovs[r["scenario"]] = r["overrides"]
-        if str(r["claim"]).startswith(cert) and (h is False or (h == "" and _undecided(r.get("metric", "")))):
-            without.add(r["scenario"])
-    if not by_s:
-        raise ValueError("the assumption map has no scenario")
-    certified = {s: s not in without for s in by_s}
-    pool = [v for s, v in by_s.items() if certified[s]] or list(by_s.values())
-    claims = set.intersection(*(set(v) for v in pool))
-    scored = sorted(c for c in claims if is_paper_finding(c) and all(v[c] != "" for v in pool))
+    by_s, ovs, certified, scored = _scoring(table)
     score = {s: sum(v.get(c) is True for c in scored) for s, v in by_s.items()}
     order = sorted(by_s, key=lambda s: (not certified[s], -score[s], len(json.loads(ovs[s])),
                                         s != PAPER_SCENARIO, s))
@@ -447,7 +476,7 @@ def map_status(table: Table) -> tuple[np.ndarray, list[str], list[str], list[str
     """
     scenarios = list(dict.fromkeys(r["scenario"] for r in table.rows))
     claims = list(dict.fromkeys(r["claim"] for r in table.rows))
-    cell = {(r["scenario"], r["claim"]): _verdict(r["holds"]) for r in table.rows}
+    cell = {(r["scenario"], r["claim"]): verdict(r["holds"]) for r in table.rows}
     section = {r["claim"]: r.get("paper_section", "") for r in table.rows}
     others = [s for s in scenarios if s != PAPER_SCENARIO] or scenarios
     claims = [c for c in claims if any(cell.get((s, c), "") != "" for s in others)]
@@ -511,7 +540,7 @@ def assumption_caption_values(table: Table, ranking: Table) -> dict[str, Any]:
     """
     status, claims, _, scenarios = map_status(table)
     best = best_row(ranking.rows)
-    evaluated = {r["scenario"]: sum(_verdict(x["holds"]) != "" for x in table.rows if x["scenario"] == r["scenario"])
+    evaluated = {r["scenario"]: sum(verdict(x["holds"]) != "" for x in table.rows if x["scenario"] == r["scenario"])
                  for r in ranking.rows}
     return {"scenarios": len(scenarios), "scenario_names": ", ".join(scenarios),
             "claims": len(dict.fromkeys(r["claim"] for r in table.rows)), "map_rows": len(claims),

@@ -13,10 +13,19 @@ import re
 from pathlib import Path
 from typing import Mapping, Sequence
 
-__all__ = ["run_summary", "results_summary", "controller_names"]
+__all__ = ["run_summary", "results_summary", "controller_names", "worst_unflagged"]
 
 
-def _worst_unflagged(table1: Sequence[Mapping[str, str]]) -> tuple[float, Mapping[str, str]] | None:
+def worst_unflagged(table1: Sequence[Mapping[str, str]]) -> tuple[float, Mapping[str, str]] | None:
+    """The largest absolute deviation of Table 1 outside the cells flagged as the paper's inconsistencies.
+
+    Examples
+    --------
+    >>> worst_unflagged([{"deviation_pct": "-0.2", "flag": ""}, {"deviation_pct": "1.4", "flag": "paper"}])
+    (0.2, {'deviation_pct': '-0.2', 'flag': ''})
+    >>> worst_unflagged([]) is None
+    True
+    """
     worst = None
     for row in table1:
         if row.get("flag") or row.get("deviation_pct", "") == "":
@@ -111,7 +120,7 @@ def run_summary(claims: Sequence[Mapping[str, str]], table1: Sequence[Mapping[st
     if failing:
         lines.append(f"failing claims by paper section: {failing}; each claim, its metric and threshold: "
                      f"{results}/tables/claims.md")
-    worst = _worst_unflagged(table1)
+    worst = worst_unflagged(table1)
     if worst is not None:
         dev, row = worst
         flagged = sum(bool(r.get("flag")) for r in table1)

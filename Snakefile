@@ -70,6 +70,13 @@ include: "workflow/rules/assumptions.smk"
 rule all:
     default_target: True
     input:
+        FINAL_TARGETS + STUDY_TARGETS,
+
+
+# The paper case alone: its tables, figures and report items, no scenario and
+# no assumption map (`snakemake --cores 2 paper`).
+rule paper:
+    input:
         FINAL_TARGETS,
 
 

@@ -15,6 +15,7 @@ import xarray as xr
 from conftest import (
     copy_run,
     edit_config,
+    make_workflow,
     planned_job_list,
     read_config,
     run_snakemake,
@@ -53,6 +54,17 @@ def test_editing_one_scenario_reruns_its_affected_jobs_and_the_map_only(tiny_run
     assert scoped == expected, f"missing {sorted(expected - scoped)}, unexpected {sorted(scoped - expected)}"
     others = [j for j in jobs if j["wildcards"].get("scope") != LOW]
     assert {j["rule"] for j in others} <= MAP_RULES, others
+
+
+def test_the_target_paper_plans_the_paper_case_alone(tmp_path):
+    wd = make_workflow(tmp_path / "wf")
+    everything = planned_job_list(wd)
+    paper = planned_job_list(wd, "paper")
+    in_scenario = [j for j in everything if j["wildcards"].get("scope", "").startswith("results/scenarios/")]
+    assert {j["wildcards"]["scope"] for j in in_scenario} == {LOW, SAME}    # the default target builds them
+    assert not [j for j in paper if "scenarios" in j["wildcards"].get("scope", "")]
+    assert not {j["rule"] for j in paper} & (MAP_RULES | {"scenario_tables", "stability"})
+    assert {"table1", "tables", "figure_fig01", "figure_fig12", "paper"} <= {j["rule"] for j in paper}
 
 
 def test_an_unchanged_scenario_section_rewritten_plans_nothing(tiny_run, tmp_path):

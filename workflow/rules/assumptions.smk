@@ -122,11 +122,11 @@ for _fig in ("fig05", "fig06", "fig09"):
         script:
             "../scripts/figures_best.py"
 
-    FINAL_TARGETS.extend(figure_files(f"{_fig}_best"))
+    STUDY_TARGETS.extend(figure_files(f"{_fig}_best"))
 
 
-FINAL_TARGETS.extend(figure_files("stability_boundary") + figure_files("assumptions"))
-FINAL_TARGETS.extend(
+STUDY_TARGETS.extend(figure_files("stability_boundary") + figure_files("assumptions"))
+STUDY_TARGETS.extend(
     f"{RESULTS}/tables/{name}"
     for name in (
         "assumptions.csv",

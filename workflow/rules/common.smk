@@ -9,8 +9,11 @@ RESULTS = "results"
 REPORT_DIR = "../report"  # relative to workflow/rules/, where captions are resolved
 CONDA_ENV = "../envs/piezofgm.yaml"  # relative to workflow/rules/
 
-# Every stage file appends the files the default target must build.
+# Every stage file appends the files the default target must build: the paper
+# case's to FINAL_TARGETS (also the target `paper`), the scenarios' and the
+# assumption study's, which read every scenario, to STUDY_TARGETS.
 FINAL_TARGETS = []
+STUDY_TARGETS = []
 
 
 # Scenarios (config/README.md, "Scenarios"; piezofgm.studies.scenarios): the

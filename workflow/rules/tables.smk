@@ -54,13 +54,13 @@ for _rule, _scope, _flagged in (
             "../scripts/tables.py"
 
 
-FINAL_TARGETS.extend(
-    f"{scope}/tables/{name}"
-    for scope in SCOPE_CONFIGS
-    for name in (
-        "control_comparison.csv",
-        "control_comparison.md",
-        "claims.csv",
-        "claims.md",
+for _scope in SCOPE_CONFIGS:
+    (FINAL_TARGETS if _scope == RESULTS else STUDY_TARGETS).extend(
+        f"{_scope}/tables/{name}"
+        for name in (
+            "control_comparison.csv",
+            "control_comparison.md",
+            "claims.csv",
+            "claims.md",
+        )
     )
-)

@@ -65,6 +65,7 @@ include: "workflow/rules/lqr.smk"
 include: "workflow/rules/figures_robustness.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/assumptions.smk"
+include: "workflow/rules/findings.smk"
 
 
 rule all:

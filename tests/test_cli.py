@@ -261,6 +261,17 @@ def test_summary_sorts_controllers_by_n_and_counts_failing_claims_by_section(tmp
     assert "scope =" not in out
 
 
+def test_summary_points_to_the_findings_of_the_run(tmp_path, capsys):
+    tables = tmp_path / "tables"
+    tables.mkdir()
+    (tables / "claims.csv").write_text("claim,paper_section,metric,value,paper_value,threshold,holds\na,6.2,m,1,,<= 0,True\n")
+    assert main(["summary", "--results", str(tmp_path)]) == 0
+    assert "findings.md" not in capsys.readouterr().out   # a run that has not written them
+    (tables / "findings.md").write_text("# Findings of this run\n")
+    assert main(["summary", "--results", str(tmp_path)]) == 0
+    assert f"best reading and the paper numbers no reading reproduces: {tables / 'findings.md'}" in capsys.readouterr().out
+
+
 def test_a_reader_that_stops_early_gets_no_traceback(monkeypatch, capsys):
     # piezofgm summary | head -1: the pipe's reader has gone when the command prints
     import os

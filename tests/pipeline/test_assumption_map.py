@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 
 import numpy as np
 import pytest
@@ -156,3 +157,7 @@ def test_best_scenario_and_its_figures(map_run):
         assert best[0] in (map_run / "results" / "captions" / f"{fig}_best.rst").read_text()
     for fig in ("assumptions", "stability_boundary"):
         assert (map_run / "results" / "figures" / f"{fig}.png").is_file()
+    # the findings name the best reading and every scenario of the map
+    findings = (map_run / "results" / "tables" / "findings.md").read_text()
+    assert f"`{best[0]}`: {ranking[0]['findings_holding']} of {ranking[0]['findings_scored']} scored" in findings
+    assert {f"`{r['scenario']}`" for r in ranking} <= set(re.findall(r"`[^`]+`", findings))

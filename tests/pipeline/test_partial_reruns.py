@@ -35,9 +35,11 @@ _FROM_MODAL = {"modal", "table1", "reduction", "synthesis", "closedloop", "thick
 
 # The tiny run's scenarios (tiny_config.yaml) inherit every key they do not override, so a paper-case
 # edit reruns their jobs too (same rules, their tables: scenario_tables; the map's stability per scope),
-# and the assumption map, the stability boundary and the best scenario's figures, which read every scenario.
+# and the assumption map, the stability boundary, the best scenario's figures and the findings, which read
+# every scenario.
 SCENARIO_RULES = {"scenario_tables", "stability"}
-MAP = {"assumptions", "stability_boundary", "figure_fig05_best", "figure_fig06_best", "figure_fig09_best"}
+MAP = {"assumptions", "stability_boundary", "figure_fig05_best", "figure_fig06_best", "figure_fig09_best",
+       "findings"}
 # an edit of one scenario's override: that scenario's jobs from the modal stage on, and the map
 _SCENARIO_FROM_MODAL = {"modal", "reduction", "synthesis", "closedloop", "lqr", "montecarlo", "margins",
                         "margins_check", "control_claims", "scenario_tables", "stability"}

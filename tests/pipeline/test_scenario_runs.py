@@ -27,10 +27,10 @@ pytestmark = pytest.mark.pipeline
 
 LOW = "results/scenarios/uniform_low"
 SAME = "results/scenarios/same"
-# The rules of the assumption map that read every scenario (workflow/rules/assumptions.smk):
+# The rules of the assumption map that read every scenario (workflow/rules/assumptions.smk, findings.smk):
 # an edit of one scenario reruns them too, and nothing else outside that scenario.
 MAP_RULES = {"assumptions", "stability_boundary", "figure_fig05_best", "figure_fig06_best",
-             "figure_fig09_best"}
+             "figure_fig09_best", "findings"}
 
 # What a scenario's jobs read (the stages of README.md's rerun table, per scope):
 # a damping edit changes the modal database and everything after it;

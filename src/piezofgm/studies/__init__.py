@@ -31,6 +31,7 @@ checks              the pipeline-only configuration rules (the control stages ne
 summary             a summary of a finished run
 assumptions         the assumption map (the claims of every scenario) and the best scenario
 stability           the damping of the higher modes below which a controller loses stability
+findings            tables/findings.md: where each finding of the paper holds, from the run's tables
 
 The entry points are imported lazily (``from piezofgm.studies import
 modal_database``), so importing one stage module does not load the others.
@@ -65,6 +66,7 @@ _LAZY = {
     "robustness_figure": "figures_robustness",
     "caption_values": "captions",
     "assumption_map": "assumptions",
+    "findings_markdown": "findings",
     "stability_boundary": "stability",
     "expand_scenarios": "scenarios",
     "scenario_config": "scenarios",

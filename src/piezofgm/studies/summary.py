@@ -148,7 +148,8 @@ def results_summary(results: str | os.PathLike = "results") -> str | None:
     ----------
     results : str or path-like
         The directory of a run (``tables/claims.csv``, ``tables/table1.csv``,
-        ``synthesis/*.nc``).
+        ``synthesis/*.nc``; a line points to ``tables/findings.md`` if the
+        run wrote it).
 
     Returns
     -------
@@ -173,6 +174,10 @@ def results_summary(results: str | os.PathLike = "results") -> str | None:
     counts, outcomes = design_solve_counts(results)
     if counts:
         text += "\n" + _solve_line(counts, outcomes)
+    findings = results / "tables" / "findings.md"
+    if findings.is_file():
+        text += (f"\nfindings: where each finding of the paper holds, the best reading and the paper numbers no "
+                 f"reading reproduces: {os.fspath(findings)}")
     warned = _logged_warnings(results / "logs")
     if warned:
         where = ", ".join(f"{where} ({count})" for where, count in sorted(warned.items()))

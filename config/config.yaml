@@ -150,6 +150,9 @@ scenario_grids:               # one scenario per point: <grid>_<key>=<value>...
     control.effort_weight: [1.0e-8, 3.0e-8]
   error_bound:                # the truncation bounds of issue 7 (fitted is the paper case's)
     reduction.error_bound.kind: [paper, static_corrected]
+  paper_method:               # the paper's robust design (one scalar multiplier beta) under the fitted and the Eq. (46) bounds
+    control.robust.multiplier: [scalar]
+    reduction.error_bound.kind: [fitted, paper]
 
 scenarios:
   impulse_344V:               # the impulse that gives the LQR with the smaller R a 344 V peak (paper Sec. 6.4)

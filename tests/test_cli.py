@@ -230,10 +230,10 @@ def test_check_config_says_what_the_run_builds(capsys):
     assert main(["check-config", str(ROOT / "config" / "config.yaml"), str(tiny)]) == 0
     out = capsys.readouterr().out
     # tiny_config.yaml: modal n 0 and 2, controllers at 2, 20 + 4 samples; its 2 scenarios of the
-    # 12 + 2 + 2 + 1 of the default study and its own 2.
+    # 12 + 2 + 2 + 2 + 1 of the default study and its own 2.
     assert "modal artifacts at n = [0, 2], Table 1 at n = [0], controllers at n = [2]" in out
     assert "Monte Carlo 20 samples and 4 material samples per n" in out
-    assert "scenarios: 2 of 19 (study.scenarios: uniform_low, same)" in out
+    assert "scenarios: 2 of 21 (study.scenarios: uniform_low, same)" in out
 
 
 def test_summary_sorts_controllers_by_n_and_counts_failing_claims_by_section(tmp_path, capsys):

@@ -205,8 +205,8 @@ def test_an_overlay_turns_the_study_off():
     cfg = _overlay("study: {scenarios: none}\n")
     assert list(expand_scenarios(cfg)) == ["paper"]
     assert scenario_configs(cfg) == {}
-    # the default is every scenario: 12 + 2 + 2 grid points and impulse_344V
-    assert len(scenario_configs(_overlay("study: {scenarios: all}\n"))) == 17
+    # the default is every scenario: 12 + 2 + 2 + 2 grid points and impulse_344V
+    assert len(scenario_configs(_overlay("study: {scenarios: all}\n"))) == 19
 
 
 def test_an_overlay_selects_scenarios_and_whole_grids_in_the_study_order():
@@ -220,7 +220,7 @@ def test_an_overlay_selects_scenarios_and_whole_grids_in_the_study_order():
 @pytest.mark.parametrize("text, path, words", [
     ("study: {scenarios: [impulse_344V, unifrom]}\n", "study.scenarios[1]",
      r"names no scenario or grid: 'unifrom'; scenarios: impulse_344V, uniform_damping.*grids: error_bound, "
-     r"rayleigh, uniform$"),
+     r"paper_method, rayleigh, uniform$"),
     ("study: {scenarios: some}\n", "study.scenarios", r"must be all, none or a list of scenario or grid names"),
     ("study: {scenarios: []}\n", "study.scenarios", r"must have at least 1 item"),
     ("study: {scenarios: [1]}\n", "study.scenarios[0]", r"must be a string"),

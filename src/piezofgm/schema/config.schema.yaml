@@ -754,6 +754,9 @@ properties:
         control.effort_weight: [1.0e-8, 3.0e-8]
       error_bound:
         reduction.error_bound.kind: [paper, static_corrected]
+      paper_method:
+        control.robust.multiplier: [scalar]
+        reduction.error_bound.kind: [fitted, paper]
 
   scenario_defaults:
     type: object

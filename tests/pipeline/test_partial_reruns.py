@@ -3,10 +3,10 @@
 Each test copies the built tiny workflow (results and Snakemake metadata),
 edits one key and asks Snakemake for a dry run. The expected sets of rules
 are written down here from the table "Which rules rerun after an edit" of
-README.md (what each stage reads), not derived from the workflow's own rule
-graph, so a wrong dependency in a rule file fails a test instead of moving
-its expectation; ``test_expected_sets_are_the_readme_table`` keeps this file
-and the README's table the same.
+docs/reruns.md (what each stage reads), not derived from the workflow's own
+rule graph, so a wrong dependency in a rule file fails a test instead of
+moving its expectation; ``test_expected_sets_are_the_docs_table`` keeps this
+file and that table the same.
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ MAP = {"assumptions", "stability_boundary", "figure_fig05_best", "figure_fig06_b
 _SCENARIO_FROM_MODAL = {"modal", "reduction", "synthesis", "closedloop", "lqr", "montecarlo", "margins",
                         "margins_check", "control_claims", "scenario_tables", "stability"}
 
-# README.md, "Which rules rerun after an edit of the paper case".
+# docs/reruns.md, "Which rules rerun after an edit of the paper case".
 EXPECTED = {
     "beam.elements": _FROM_MODAL | {"sweep", "figure_fig02"} | SCENARIO_RULES | MAP,
     "piezo.e31": _FROM_MODAL | SCENARIO_RULES | MAP,
@@ -70,9 +70,9 @@ EXPECTED = {
 ALL_RULES = _FROM_MODAL | FIGURES | {"materials", "sweep"} | SCENARIO_RULES | MAP
 
 
-def _readme_table() -> dict[str, set[str]]:
-    """Rows of the README's rerun table: edited key -> rules named as rerunning."""
-    text = (ROOT / "README.md").read_text()
+def _docs_table() -> dict[str, set[str]]:
+    """Rows of the rerun table of docs/reruns.md: edited key -> rules named as rerunning."""
+    text = (ROOT / "docs" / "reruns.md").read_text()
     start = text.index("| edit | rules that rerun |")
     rows = {}
     for line in text[start:].splitlines()[2:]:
@@ -88,8 +88,8 @@ def _readme_table() -> dict[str, set[str]]:
     return rows
 
 
-def test_expected_sets_are_the_readme_table():
-    assert _readme_table() == EXPECTED
+def test_expected_sets_are_the_docs_table():
+    assert _docs_table() == EXPECTED
 
 
 @pytest.fixture
@@ -143,7 +143,7 @@ def _edit(key, change):
         ("scenarios.uniform_low.damping.ratio", lambda v: v * 0.8),
     ],
 )
-def test_an_edit_reruns_the_rules_of_the_readme_table(wd, key, change):
+def test_an_edit_reruns_the_rules_of_the_docs_table(wd, key, change):
     cfg = read_config(wd)
     # The rows are for the paper case's choices.
     assert cfg["lqr"]["selection"] == "matched" and cfg["piezo"]["sensor_stiffening"] is False

@@ -32,7 +32,7 @@ SAME = "results/scenarios/same"
 MAP_RULES = {"assumptions", "stability_boundary", "figure_fig05_best", "figure_fig06_best",
              "figure_fig09_best", "findings"}
 
-# What a scenario's jobs read (the stages of README.md's rerun table, per scope):
+# What a scenario's jobs read (the stages of the rerun table of docs/reruns.md, per scope):
 # a damping edit changes the modal database and everything after it;
 _FROM_MODAL = {"modal", "reduction", "synthesis", "closedloop", "lqr", "montecarlo", "margins",
                "margins_check", "control_claims", "scenario_tables", "stability"}

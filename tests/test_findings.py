@@ -168,8 +168,8 @@ def test_the_paper_method_against_the_dk_search():
     rows.append({"scenario": "scalar_eq46", "overrides": json.dumps(over["scalar_eq46"]), "claim": CERT,
                  "paper_section": "5, 6", "metric": "no controller exists (proof): Parrott", "value": "0",
                  "threshold": "1", "holds": "False"})
-    block = _block(findings_markdown(rows, [], [], [], multiplier="per_block", error_bound="fitted").splitlines(),
-                   "## The paper's method against the D-K search")
+    lines = findings_markdown(rows, [], [], [], multiplier="per_block", error_bound="fitted").splitlines()
+    block = _block(lines, "## The paper's method against the D-K search")
     dk, paper = "the D-K search (one multiplier per block)", "the paper's method (one scalar multiplier)"
     infeasible = "not evaluated, no controller, proven infeasible (robust synthesis infeasible: no controller " \
                  "exists (proof))"
@@ -181,6 +181,19 @@ def test_the_paper_method_against_the_dk_search():
         "verdict; they differ in:",
         f"  - {STAB} (n = 2): holds with {dk}; {infeasible} with {paper}",
         f"  - {MODE2} (n = 2): holds with {dk}; {infeasible} with {paper}",
+    ]
+    # each finding's own block says which search makes it hold, pair by pair
+    stab = _block(lines, f"### {STAB} (Sec. 6.3)")
+    assert [x for x in stab if x.startswith("- the multiplier search")] == [
+        f"- the multiplier search (bound `paper`, n = 2): holds with {dk} only (`eq46`: holds; `scalar_eq46`: "
+        f"{infeasible})",
+    ]   # under the fitted bound both hold: no line
+    mode2 = _block(lines, f"### {MODE2} (Sec. 6.3)")
+    assert [x for x in mode2 if x.startswith("- the multiplier search")] == [
+        f"- the multiplier search (bound `fitted`, n = 2): holds with {paper} only (`paper`: does not hold; "
+        "`scalar_fitted`: holds)",
+        f"- the multiplier search (bound `paper`, n = 2): holds with {dk} only (`eq46`: holds; `scalar_eq46`: "
+        f"{infeasible})",
     ]
 
 

@@ -25,7 +25,8 @@ Every sentence of it is rendered from those rows:
   multiplier) against the D-K search (``per_block``): for each reading that
   changes the multiplier, the findings whose verdict differs from that of the
   reading with the other multiplier under the same truncation bound
-  (:func:`method_pairs`).
+  (:func:`method_pairs`); each such finding's block says which search makes
+  it hold.
 
 A reading is the paper case (``paper``) or a scenario. A claim a reading does
 not compute (a case n it has not) is left out, not counted as not evaluated.
@@ -222,7 +223,8 @@ def _paper_case_block(claims: Sequence[Mapping[str, Any]], table1: Sequence[Mapp
     return lines + [""]
 
 
-def _finding_blocks(cells: Mapping[str, dict], scored: set[str], paper_values: Mapping[str, str]) -> list[str]:
+def _finding_blocks(cells: Mapping[str, dict], scored: set[str], paper_values: Mapping[str, str],
+                    methods: Mapping[str, Sequence[str]]) -> list[str]:
     lines = ["## Where each finding of the paper holds", ""]
     order = ["holds", "does not hold"]
     for statement, info in cells.items():
@@ -234,6 +236,7 @@ def _finding_blocks(cells: Mapping[str, dict], scored: set[str], paper_values: M
         quoted = {paper_values[k] for k in info["keys"] if k in paper_values}
         if quoted:
             lines.append(f"- the paper's number: {', '.join(sorted(quoted))}")
+        lines += list(methods.get(statement, ()))
         lines.append("")
     return lines
 
@@ -309,6 +312,27 @@ def method_pairs(rows: Sequence[Mapping[str, Any]], *, multiplier: str, error_bo
                       key=lambda c: (len(over[c]), c != PAPER_SCENARIO, c))
         pairs.append((bound[s], same[0] if same else "", s))
     return pairs
+
+
+def _method_notes(rows: Sequence[Mapping[str, Any]], multiplier: str, error_bound: str) -> dict[str, list[str]]:
+    """Statement -> a line per compared pair (:func:`method_pairs`) and case n where the verdicts differ,
+    saying which multiplier search makes the finding hold."""
+    over = _overrides(rows)
+    cases = _reading_cases(rows)
+    cell = {(str(r["scenario"]), str(r["claim"])): _label(r, cases) for r in rows if _label(r, cases)}
+    notes: dict[str, list[str]] = {}
+    for bound, base, other in method_pairs(rows, multiplier=multiplier, error_bound=error_bound):
+        mo = over[other].get(MULTIPLIER_KEY, multiplier)
+        for (s, key), label in cell.items():
+            if s != base or cell.get((other, key), label) == label:
+                continue
+            holding = [METHODS.get(m, m) for m, r in ((multiplier, base), (mo, other)) if cell[(r, key)] == "holds"]
+            statement, n = statement_case(key)
+            what = f"holds with {holding[0]} only" if holding else "holds with neither"
+            notes.setdefault(statement, []).append(
+                f"- the multiplier search (bound `{bound}`{f', n = {n}' if n else ''}): {what} (`{base}`: {label}; "
+                f"`{other}`: {cell[(other, key)]})")
+    return notes
 
 
 def _method_block(rows: Sequence[Mapping[str, Any]], multiplier: str, error_bound: str) -> list[str]:
@@ -390,5 +414,6 @@ def findings_markdown(assumptions: Sequence[Mapping[str, Any]], claims: Sequence
             f"`control_comparison.csv` of this run; {len(cells)} findings of the paper. A reading that does not "
             "compute a case n is left out of that case.", ""]
     return "\n".join(head + _best_block(rows) + _paper_case_block(claims, table1, comparison)
-                     + _finding_blocks(cells, scored, paper_values) + _unreproduced_block(rows, paper_values)
+                     + _finding_blocks(cells, scored, paper_values, _method_notes(rows, multiplier, error_bound))
+                     + _unreproduced_block(rows, paper_values)
                      + _method_block(rows, multiplier, error_bound)).rstrip() + "\n"

@@ -5,6 +5,8 @@ import json
 
 import pytest
 
+from piezofgm.io.artifacts import write_markdown
+
 from piezofgm.studies.findings import findings_markdown, not_evaluated_reason
 
 STAB = "robust controller stabilises the full model"
@@ -208,3 +210,15 @@ def test_reasons_of_cells_without_a_verdict():
 def test_an_empty_map_is_refused():
     with pytest.raises(ValueError, match="no reading"):
         findings_markdown([], [], [], [])
+
+
+def test_the_markdown_file_names_its_provenance_and_has_a_sidecar(tmp_path):
+    path = tmp_path / "findings.md"
+    params = {"multiplier": "scalar", "config_paths": {"multiplier": "control.robust.multiplier"}}
+    write_markdown("# Findings of this run\n", path, config=params, title="Findings of this run", source="findings")
+    side = json.loads((tmp_path / "findings.md.provenance.json").read_text())
+    # the archive's record: the key the param comes from, in the shape of the configuration
+    assert json.loads(side["config_used"]) == {"control": {"robust": {"multiplier": "scalar"}}}
+    first, blank, heading = path.read_text().splitlines()
+    assert first.startswith("<!-- Findings of this run; source: findings; config digest ")
+    assert side["config_digest"] in first and blank == "" and heading == "# Findings of this run"

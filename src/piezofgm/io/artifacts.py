@@ -372,9 +372,14 @@ def _markdown_comment(title: str, source: str, prov: Mapping[str, str]) -> str:
 
 def write_markdown(text: str, path, *, config: Mapping, title: str, source: str) -> None:
     """Write a Markdown document, atomically, after a comment naming its title, source and provenance
-    (the config digest of the job's params and the git revision, as :func:`write_table` does)."""
+    (the config digest of the job's params and the git revision), with the provenance in a
+    ``<path>.provenance.json`` sidecar, as :func:`write_table` does for a CSV (the archive gathers
+    its ``config_used``)."""
+    prov = provenance(config, title, source)
     with atomic_path(path) as tmp:
-        tmp.write_text(_markdown_comment(title, source, provenance(config, title, source)) + "\n\n" + text)
+        tmp.write_text(_markdown_comment(title, source, prov) + "\n\n" + text)
+    with atomic_path(str(path) + ".provenance.json") as tmp:
+        tmp.write_text(json.dumps(prov, indent=2, sort_keys=True) + "\n")
 
 
 def save_figure(fig, paths: Iterable, *, dpi: int = 150) -> None:

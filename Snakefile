@@ -65,10 +65,18 @@ include: "workflow/rules/lqr.smk"
 include: "workflow/rules/figures_robustness.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/assumptions.smk"
+include: "workflow/rules/findings.smk"
 
 
 rule all:
     default_target: True
+    input:
+        FINAL_TARGETS + STUDY_TARGETS,
+
+
+# The paper case alone: its tables, figures and report items, no scenario and
+# no assumption map (`snakemake --cores 2 paper`).
+rule paper:
     input:
         FINAL_TARGETS,
 

@@ -230,10 +230,10 @@ def test_check_config_says_what_the_run_builds(capsys):
     assert main(["check-config", str(ROOT / "config" / "config.yaml"), str(tiny)]) == 0
     out = capsys.readouterr().out
     # tiny_config.yaml: modal n 0 and 2, controllers at 2, 20 + 4 samples; its 2 scenarios of the
-    # 12 + 2 + 2 + 1 of the default study and its own 2.
+    # 12 + 2 + 2 + 2 + 1 of the default study and its own 2.
     assert "modal artifacts at n = [0, 2], Table 1 at n = [0], controllers at n = [2]" in out
     assert "Monte Carlo 20 samples and 4 material samples per n" in out
-    assert "scenarios: 2 of 19 (study.scenarios: uniform_low, same)" in out
+    assert "scenarios: 2 of 21 (study.scenarios: uniform_low, same)" in out
 
 
 def test_summary_sorts_controllers_by_n_and_counts_failing_claims_by_section(tmp_path, capsys):
@@ -259,6 +259,17 @@ def test_summary_sorts_controllers_by_n_and_counts_failing_claims_by_section(tmp
     assert "nominal_n50, robust_n2, robust_n3, robust_n5, robust_n50, robust_n300" in out
     assert "stage synthesis, kind = robust, n = 2 (1)" in out and "stage lqr, n = 2, scenario low (1)" in out
     assert "scope =" not in out
+
+
+def test_summary_points_to_the_findings_of_the_run(tmp_path, capsys):
+    tables = tmp_path / "tables"
+    tables.mkdir()
+    (tables / "claims.csv").write_text("claim,paper_section,metric,value,paper_value,threshold,holds\na,6.2,m,1,,<= 0,True\n")
+    assert main(["summary", "--results", str(tmp_path)]) == 0
+    assert "findings.md" not in capsys.readouterr().out   # a run that has not written them
+    (tables / "findings.md").write_text("# Findings of this run\n")
+    assert main(["summary", "--results", str(tmp_path)]) == 0
+    assert f"best reading and the paper numbers no reading reproduces: {tables / 'findings.md'}" in capsys.readouterr().out
 
 
 def test_a_reader_that_stops_early_gets_no_traceback(monkeypatch, capsys):

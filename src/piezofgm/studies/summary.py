@@ -13,10 +13,19 @@ import re
 from pathlib import Path
 from typing import Mapping, Sequence
 
-__all__ = ["run_summary", "results_summary", "controller_names"]
+__all__ = ["run_summary", "results_summary", "controller_names", "worst_unflagged"]
 
 
-def _worst_unflagged(table1: Sequence[Mapping[str, str]]) -> tuple[float, Mapping[str, str]] | None:
+def worst_unflagged(table1: Sequence[Mapping[str, str]]) -> tuple[float, Mapping[str, str]] | None:
+    """The largest absolute deviation of Table 1 outside the cells flagged as the paper's inconsistencies.
+
+    Examples
+    --------
+    >>> worst_unflagged([{"deviation_pct": "-0.2", "flag": ""}, {"deviation_pct": "1.4", "flag": "paper"}])
+    (0.2, {'deviation_pct': '-0.2', 'flag': ''})
+    >>> worst_unflagged([]) is None
+    True
+    """
     worst = None
     for row in table1:
         if row.get("flag") or row.get("deviation_pct", "") == "":
@@ -111,7 +120,7 @@ def run_summary(claims: Sequence[Mapping[str, str]], table1: Sequence[Mapping[st
     if failing:
         lines.append(f"failing claims by paper section: {failing}; each claim, its metric and threshold: "
                      f"{results}/tables/claims.md")
-    worst = _worst_unflagged(table1)
+    worst = worst_unflagged(table1)
     if worst is not None:
         dev, row = worst
         flagged = sum(bool(r.get("flag")) for r in table1)
@@ -139,7 +148,8 @@ def results_summary(results: str | os.PathLike = "results") -> str | None:
     ----------
     results : str or path-like
         The directory of a run (``tables/claims.csv``, ``tables/table1.csv``,
-        ``synthesis/*.nc``).
+        ``synthesis/*.nc``; a line points to ``tables/findings.md`` if the
+        run wrote it).
 
     Returns
     -------
@@ -164,6 +174,10 @@ def results_summary(results: str | os.PathLike = "results") -> str | None:
     counts, outcomes = design_solve_counts(results)
     if counts:
         text += "\n" + _solve_line(counts, outcomes)
+    findings = results / "tables" / "findings.md"
+    if findings.is_file():
+        text += (f"\nfindings: where each finding of the paper holds, the best reading and the paper numbers no "
+                 f"reading reproduces: {os.fspath(findings)}")
     warned = _logged_warnings(results / "logs")
     if warned:
         where = ", ".join(f"{where} ({count})" for where, count in sorted(warned.items()))

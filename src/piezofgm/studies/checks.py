@@ -364,7 +364,7 @@ def run_plan(config: Mapping) -> str:
     >>> print(run_plan(cfg))
     the run builds:
       paper case: modal artifacts at n = [0, 0.5, 2, 3, 5, 50, 300, 10000], Table 1 at n = [0, 0.5, 5, 50, 10000], controllers at n = [2, 3, 5, 50, 300], Monte Carlo 1000 samples and 200 material samples per n
-      scenarios: 0 of 17 (study.scenarios: none)
+      scenarios: 0 of 19 (study.scenarios: none)
     """
     from piezofgm.studies.scenarios import expand_scenarios, scenario_configs
 

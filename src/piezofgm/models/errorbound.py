@@ -46,7 +46,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import control
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
@@ -141,6 +140,8 @@ def weight_state_space(gain: float, omega: float, zeta: float) -> control.StateS
     control.StateSpace
         SISO, input ``'V'``, output ``'e'``.
     """
+    import control
+
     _check_shape_params(gain, omega, zeta)
     A = np.array([[0.0, 1.0], [-omega**2, -2.0 * zeta * omega]])
     B = np.array([[0.0], [1.0]])
@@ -458,6 +459,8 @@ def static_correction(sys: control.StateSpace, residual: ArrayLike, *,
         Same states and signals; ``D[outputs, inputs] += residual``. At
         ``s = 0`` it equals the model with the dropped modes.
     """
+    import control
+
     R = np.asarray(residual, float)
     if R.shape != (len(outputs), len(inputs)) or not np.all(np.isfinite(R)):
         raise ValueError(f"residual must be a finite {len(outputs)} x {len(inputs)} array, got shape {R.shape}")

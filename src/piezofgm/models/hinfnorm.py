@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sla
 
-__all__ = ["hinf_norm", "sigma_max_at", "state_space_data"]
+__all__ = ["hinf_norm", "hinf_norm_data", "sigma_max_at", "state_space_data"]
 
 #: Relative distance from the imaginary axis below which a Hamiltonian
 #: eigenvalue is a candidate crossing (see :func:`hinf_norm`, Notes).
@@ -34,8 +34,10 @@ def state_space_data(sys, name: str = "sys") -> tuple[np.ndarray, np.ndarray, np
 
     Parameters
     ----------
-    sys : control.StateSpace
-        System; transfer functions are not accepted (convert them first).
+    sys : control.StateSpace or tuple
+        System (transfer functions are not accepted: convert them first), or
+        its matrices ``(A, B, C, D)`` (checked the same way; python-control is
+        then not imported).
     name : str
         Name of the argument, used in error messages.
 
@@ -45,7 +47,14 @@ def state_space_data(sys, name: str = "sys") -> tuple[np.ndarray, np.ndarray, np
         If ``sys`` is not a state-space system.
     ValueError
         If ``sys`` is discrete-time or has non-finite or complex entries.
+
+    Examples
+    --------
+    >>> [M.shape for M in state_space_data(([[-1.0]], [[1.0, 0.0]], [[1.0]], [[0.0, 0.0]]))]
+    [(1, 1), (1, 2), (1, 1), (1, 2)]
     """
+    if isinstance(sys, tuple) and len(sys) == 4:
+        return _checked_matrices(sys, name)
     import control
 
     if not isinstance(sys, control.StateSpace):
@@ -53,8 +62,13 @@ def state_space_data(sys, name: str = "sys") -> tuple[np.ndarray, np.ndarray, np
     dt = getattr(sys, "dt", 0)
     if dt not in (0, None) and dt is not False:
         raise ValueError(f"{name} must be continuous-time (dt = 0), got dt = {dt!r}")
+    return _checked_matrices((sys.A, sys.B, sys.C, sys.D), name)
+
+
+def _checked_matrices(matrices, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(A, B, C, D)`` as finite real float arrays of consistent shapes."""
     mats = []
-    for label, mat in zip("ABCD", (sys.A, sys.B, sys.C, sys.D)):
+    for label, mat in zip("ABCD", matrices):
         arr = np.asarray(mat)
         if np.iscomplexobj(arr):
             if np.any(arr.imag != 0):
@@ -210,6 +224,10 @@ def hinf_norm(sys, rtol: float = 1e-6, *, max_iter: int = 100) -> tuple[float, f
         stable operator is then undefined; this function does not return
         ``inf``), or if ``rtol`` is not in (0, 0.1].
 
+    See Also
+    --------
+    hinf_norm_data : the same on the matrices ``(A, B, C, D)``.
+
     Examples
     --------
     A lightly damped oscillator ``1 / (s^2 + 2 zeta s + 1)`` peaks at
@@ -237,9 +255,41 @@ def hinf_norm(sys, rtol: float = 1e-6, *, max_iter: int = 100) -> tuple[float, f
     candidates only cost an extra evaluation, because every candidate
     frequency and interval midpoint is checked on the frequency response.
     """
+    return hinf_norm_data(*state_space_data(sys, "sys"), rtol, max_iter=max_iter)
+
+
+def hinf_norm_data(A, B, C, D, rtol: float = 1e-6, *, max_iter: int = 100) -> tuple[float, float]:
+    """H-infinity norm of the stable continuous-time model ``(A, B, C, D)``: :func:`hinf_norm` on matrices.
+
+    Parameters
+    ----------
+    A, B, C, D : array_like
+        State-space matrices (real, finite), shapes ``(n, n)``, ``(n, m)``,
+        ``(p, n)``, ``(p, m)``.
+    rtol, max_iter
+        As in :func:`hinf_norm`.
+
+    Returns
+    -------
+    norm, omega_peak : float
+        As in :func:`hinf_norm`.
+
+    Raises
+    ------
+    ValueError
+        As :func:`hinf_norm`, or for non-finite or complex matrices.
+
+    Examples
+    --------
+    The first-order lag ``2 / (s + 1)`` peaks at zero frequency:
+
+    >>> norm, w = hinf_norm_data([[-1.0]], [[1.0]], [[2.0]], [[0.0]])
+    >>> round(norm, 6), w
+    (2.0, 0.0)
+    """
     if not (isinstance(rtol, (int, float)) and 0 < rtol <= 0.1):
         raise ValueError(f"rtol must be a number in (0, 0.1], got {rtol!r}")
-    A, B, C, D = state_space_data(sys, "sys")
+    A, B, C, D = _checked_matrices((A, B, C, D), "sys")
     n = A.shape[0]
     if B.shape[1] == 0 or C.shape[0] == 0:
         return 0.0, 0.0

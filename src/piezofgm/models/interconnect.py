@@ -16,12 +16,12 @@ channels moved last, so it goes through the same algebra.
 over leading batch dimensions (a stack of plants, of controllers, or both), which
 the Monte Carlo and the margin search use. :func:`lower_lft` and
 :func:`upper_lft` wrap it for :class:`control.StateSpace` models and keep the
-signal names of the channels that remain open.
+signal names of the channels that remain open (python-control is imported by
+these wrappers only: the array functions load numpy alone).
 """
 
 from __future__ import annotations
 
-import control
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -156,6 +156,8 @@ def _matrices(sys: control.StateSpace) -> tuple[NDArray, ...]:
 
 
 def _static(Delta: ArrayLike, q: int) -> control.StateSpace:
+    import control
+
     Dl = np.asarray(Delta)
     if Dl.shape != (q, q):
         raise ValueError(f"Delta must have shape ({q}, {q}), got {Dl.shape}")
@@ -198,6 +200,8 @@ def lower_lft(
         If ``K`` does not have ``nmeas`` inputs and ``ncon`` outputs, or the time
         bases differ.
     """
+    import control
+
     if K.ninputs != nmeas or K.noutputs != ncon:
         raise ValueError(f"K must have nmeas={nmeas} inputs and ncon={ncon} outputs, "
                          f"got {K.ninputs} and {K.noutputs}")
@@ -293,6 +297,8 @@ def upper_lft(
     IllPosedLoopError
         If ``I - Delta D_11`` is singular.
     """
+    import control
+
     q = int(n_delta)
     A, B, C, D = _matrices(M)
     Bp, Cp, Dp = _uncertainty_last(B, C, D, q)

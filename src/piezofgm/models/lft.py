@@ -50,7 +50,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Sequence
 
-import control
 import numpy as np
 import xarray as xr
 from numpy.typing import ArrayLike, NDArray
@@ -77,8 +76,10 @@ __all__ = [
     "balance_blocks",
     "close_lft",
     "perturbed_state_space",
+    "perturbed_model",
     "uncertain_model_to_dataset",
     "uncertain_model_from_dataset",
+    "structure_from_dataset",
 ]
 
 FORMS = ("exact", "first_order")
@@ -120,6 +121,8 @@ class UncertainModel:
     @property
     def nominal(self) -> control.StateSpace:
         """The model with every delta = 0 (inputs ``V, f``; outputs ``y, v_s``)."""
+        import control
+
         nd = self.n_delta
         M = self.M
         return control.ss(M.A, M.B[:, nd:], M.C[nd:, :], M.D[nd:, nd:],
@@ -168,6 +171,8 @@ def modal_lft(
         Blocks per mode ``i``: ``omega_i`` (real, size 2 exact / 1 first
         order) then ``zeta_i`` (real, size 1).
     """
+    import control
+
     _check_modal_inputs(r_omega, r_zeta, form)
     A0, B0, C0, D0 = modal_matrices(omega, zeta, b_actuator, b_force, c_output, c_sensor)
     w = np.atleast_1d(np.asarray(omega, float))
@@ -293,6 +298,8 @@ def append_truncation_weights(
         With, per weight, a state block for ``e(s)`` and a complex scalar
         block ``trunc_<out>`` appended after the existing blocks.
     """
+    import control
+
     M = unc.M
     nd0 = unc.n_delta
     A, B, C, D = (np.asarray(X, float) for X in (M.A, M.B, M.C, M.D))
@@ -363,6 +370,8 @@ def balance_blocks(unc: UncertainModel, w: ArrayLike) -> UncertainModel:
         Same blocks and closure ``F_u(M, Delta)``; ``info['block_scaling']``
         holds the ``s_b``.
     """
+    import control
+
     from piezofgm.models.simulation import frequency_samples
 
     M = unc.M
@@ -417,6 +426,8 @@ def close_lft(unc: UncertainModel, deltas: ArrayLike | Sequence) -> control.Stat
         On a wrong number of deltas, a real delta outside ``[-1, 1]`` or an
         ill-posed interconnection.
     """
+    import control
+
     deltas = list(deltas) if not np.isscalar(deltas) else [deltas]
     structure = unc.structure
     if len(deltas) != len(structure):
@@ -455,10 +466,45 @@ def perturbed_state_space(
     control.StateSpace
         Inputs ``['V', 'f']``, outputs ``['y', 'v_s']``.
     """
+    import control
+
+    A, B, C, D = perturbed_model(omega, zeta, b_actuator, b_force, c_output, c_sensor, r_omega, r_zeta,
+                                 d_omega, d_zeta)
+    return control.ss(A, B, C, D, inputs=list(INPUTS), outputs=list(OUTPUTS))
+
+
+def perturbed_model(
+    omega: ArrayLike, zeta: ArrayLike, b_actuator: ArrayLike, b_force: ArrayLike,
+    c_output: ArrayLike, c_sensor: ArrayLike, r_omega: float, r_zeta: float,
+    d_omega: ArrayLike, d_zeta: ArrayLike,
+) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """The matrices of :func:`perturbed_state_space`, without python-control.
+
+    Parameters
+    ----------
+    omega, zeta, b_actuator, b_force, c_output, c_sensor : array_like
+        Modal data (:func:`piezofgm.models.statespace.modal_matrices`).
+    r_omega, r_zeta : float
+        Relative ranges of the frequencies and damping ratios.
+    d_omega, d_zeta : array_like
+        Normalised perturbations (``-1 .. 1``) of each mode.
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+        Inputs ``[V, f]``, outputs ``[y, v_s]``.
+
+    Examples
+    --------
+    A frequency 2 raised by 10 %:
+
+    >>> A, *_ = perturbed_model([2.0], [0.0], [1.0], [1.0], [1.0], [1.0], 0.1, 0.1, [1.0], [0.0])
+    >>> round(float(-A[1, 0]), 12)
+    4.84
+    """
     w = np.asarray(omega, float) * (1.0 + r_omega * np.asarray(d_omega, float))
     z = np.asarray(zeta, float) * (1.0 + r_zeta * np.asarray(d_zeta, float))
-    A, B, C, D = modal_matrices(w, z, b_actuator, b_force, c_output, c_sensor)
-    return control.ss(A, B, C, D, inputs=list(INPUTS), outputs=list(OUTPUTS))
+    return modal_matrices(w, z, b_actuator, b_force, c_output, c_sensor)
 
 
 def uncertain_model_to_dataset(unc: UncertainModel, name: str = "M") -> xr.Dataset:
@@ -479,10 +525,25 @@ def uncertain_model_to_dataset(unc: UncertainModel, name: str = "M") -> xr.Datas
 def uncertain_model_from_dataset(ds: xr.Dataset, name: str = "M") -> UncertainModel:
     """Read back an :class:`UncertainModel` written by :func:`uncertain_model_to_dataset`."""
     M = statespace_from_dataset(ds, name)
+    return UncertainModel(M, structure_from_dataset(ds, name), str(ds[f"{name}_A"].attrs.get("lft_form", "exact")))
+
+
+def structure_from_dataset(ds: xr.Dataset, name: str = "M") -> UncertaintyStructure:
+    """The block structure of an uncertain model written by :func:`uncertain_model_to_dataset`.
+
+    With :func:`piezofgm.models.statespace.matrices_from_dataset` (the
+    matrices of ``M``), the model without python-control.
+
+    Examples
+    --------
+    >>> import piezofgm
+    >>> unc = modal_lft_from_result(piezofgm.modal_analysis({"beam": {"elements": 4}}, 1.0), 1, 0.01, 0.01)
+    >>> structure_from_dataset(uncertain_model_to_dataset(unc)).names
+    ('omega_1', 'zeta_1')
+    """
     bd = f"{name}_block"
-    structure = UncertaintyStructure.from_arrays(
+    return UncertaintyStructure.from_arrays(
         [str(s) for s in ds[f"{name}_block_kind"].values],
         [int(s) for s in ds[f"{name}_block_size"].values],
         [str(s) for s in ds[bd].values],
     )
-    return UncertainModel(M, structure, str(ds[f"{name}_A"].attrs.get("lft_form", "exact")))

@@ -33,10 +33,10 @@ Dirac and is not represented in the sampled output.
 
 from __future__ import annotations
 
-import control
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
+
+from piezofgm.models.statespace import model_matrices
 
 __all__ = [
     "time_step",
@@ -184,6 +184,8 @@ def propagator_batch(
         X = np.linalg.solve(np.swapaxes(Vg, 1, 2), np.swapaxes(Vg * E[:, None, :], 1, 2))
         Phi[good] = np.swapaxes(X, 1, 2).real
     if (~good).any():
+        import scipy.linalg  # here: only nearly defective matrices need the Pade algorithm
+
         Phi[~good] = scipy.linalg.expm(A[~good] * dt)
     return Phi
 
@@ -296,13 +298,6 @@ def impulse_samples_batch(
     return initial_samples_batch(A, B * float(magnitude), C, t, propagator=propagator)
 
 
-def _check_sys(sys: control.StateSpace, name: str = "sys") -> None:
-    if not isinstance(sys, control.StateSpace):
-        raise TypeError(f"{name} must be a control.StateSpace, got {type(sys).__name__}")
-    if sys.isdtime(strict=True):
-        raise ValueError(f"{name} must be a continuous-time model (dt = 0)")
-
-
 def impulse_samples(
     sys: control.StateSpace, t: ArrayLike, *, input: int = 0, magnitude: float = 1.0
 ) -> NDArray[np.float64]:
@@ -310,8 +305,8 @@ def impulse_samples(
 
     Parameters
     ----------
-    sys : control.StateSpace
-        Continuous-time model.
+    sys : control.StateSpace or (A, B, C, D)
+        Continuous-time model, or its matrices.
     t : array_like, shape (nt,)
         Uniform time grid starting at 0.
     input : int, optional
@@ -325,12 +320,11 @@ def impulse_samples(
         Exact samples of ``C expm(A t) B[:, input] magnitude`` (the Dirac of
         the feedthrough at ``t = 0`` is not represented).
     """
-    _check_sys(sys)
-    if not 0 <= int(input) < sys.ninputs:
-        raise ValueError(f"input must be in [0, {sys.ninputs}), got {input}")
-    A, B, C = (np.asarray(M, dtype=float) for M in (sys.A, sys.B, sys.C))
+    A, B, C, _ = model_matrices(sys)
+    if not 0 <= int(input) < B.shape[1]:
+        raise ValueError(f"input must be in [0, {B.shape[1]}), got {input}")
     if A.shape[0] == 0:
-        return np.zeros((sys.noutputs, np.asarray(t).size))
+        return np.zeros((C.shape[0], np.asarray(t).size))
     return impulse_samples_batch(A[None], B[None, :, int(input)], C[None], t, magnitude=magnitude)[0]
 
 
@@ -339,8 +333,8 @@ def initial_samples(sys: control.StateSpace, t: ArrayLike, x0: ArrayLike) -> NDA
 
     Parameters
     ----------
-    sys : control.StateSpace
-        Continuous-time model.
+    sys : control.StateSpace or (A, B, C, D)
+        Continuous-time model, or its matrices.
     t : array_like, shape (nt,)
         Uniform time grid starting at 0.
     x0 : array_like, shape (n_states,)
@@ -350,11 +344,10 @@ def initial_samples(sys: control.StateSpace, t: ArrayLike, x0: ArrayLike) -> NDA
     -------
     ndarray, shape (n_outputs, nt)
     """
-    _check_sys(sys)
+    A, _, C, _ = model_matrices(sys)
     x0 = np.asarray(x0, dtype=float).reshape(-1)
-    if x0.size != sys.nstates:
-        raise ValueError(f"x0 must have {sys.nstates} entries, got {x0.size}")
-    A, C = np.asarray(sys.A, dtype=float), np.asarray(sys.C, dtype=float)
+    if x0.size != A.shape[0]:
+        raise ValueError(f"x0 must have {A.shape[0]} entries, got {x0.size}")
     return initial_samples_batch(A[None], x0[None], C[None], t)[0]
 
 
@@ -430,8 +423,8 @@ def frequency_samples(sys: control.StateSpace, w: ArrayLike) -> NDArray[np.compl
 
     Parameters
     ----------
-    sys : control.StateSpace
-        Continuous-time model.
+    sys : control.StateSpace or (A, B, C, D)
+        Continuous-time model, or its matrices.
     w : array_like, shape (nw,)
         Angular frequencies (rad/s).
 
@@ -440,13 +433,12 @@ def frequency_samples(sys: control.StateSpace, w: ArrayLike) -> NDArray[np.compl
     ndarray, complex, shape (n_outputs, n_inputs, nw)
         ``C (j w I - A)^-1 B + D``.
     """
-    _check_sys(sys)
+    mats = model_matrices(sys)
     w = np.asarray(w, dtype=float).reshape(-1)
-    D = np.asarray(sys.D, dtype=float)
-    if sys.nstates == 0:
+    D = mats[3]
+    if mats[0].shape[0] == 0:
         return np.repeat(D[..., None].astype(complex), w.size, axis=-1)
-    mats = [np.asarray(M, dtype=float)[None] for M in (sys.A, sys.B, sys.C, sys.D)]
-    return frequency_samples_batch(*mats, w)[0]
+    return frequency_samples_batch(*(M[None] for M in mats), w)[0]
 
 
 def diagonal_blocks(A: ArrayLike) -> list[NDArray[np.intp]]:

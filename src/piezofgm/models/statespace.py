@@ -48,34 +48,55 @@ The nominal plant (:func:`nominal_plant`) has ``w = [f, n]``, ``u = V``,
 
 Sign convention: as :func:`control.hinfsyn` and ``P.lft(K)``, positive
 feedback ``V = K v_meas``.
+
+Matrices and models
+-------------------
+Every model function has an array form that takes and returns the
+matrices ``(A, B, C, D)`` in the signal layout above (:func:`modal_model`,
+:func:`closed_loop_data`, :func:`plant_data`, :func:`matrices_to_dataset`,
+:func:`matrices_from_dataset`): the pipeline's stages pass these, and only
+they, so that a stage job never imports python-control. The functions that
+return a :class:`control.StateSpace` (with named signals) wrap them and
+import python-control when called.
 """
 
 from __future__ import annotations
 
 from typing import Any, Sequence
 
-import control
 import numpy as np
-import xarray as xr
 from numpy.typing import ArrayLike, NDArray
 
 from piezofgm.beam.modal import ModalData
-from piezofgm.models.interconnect import lower_lft
+from piezofgm.models.interconnect import lower_lft, lower_lft_data
+from piezofgm.models.storage import (  # noqa: F401  (the models' storage, named here too)
+    matrices_from_dataset,
+    matrices_to_dataset,
+    statespace_from_dataset,
+    statespace_to_dataset,
+)
 
 __all__ = [
     "INPUTS",
     "OUTPUTS",
     "select_modes",
     "modal_matrices",
+    "modal_model",
     "modal_state_space",
     "closed_loop",
+    "closed_loop_data",
     "feedback_plant_data",
     "spectral_abscissa",
     "is_stable",
     "nominal_plant",
     "robust_plant",
+    "plant_data",
     "statespace_to_dataset",
     "statespace_from_dataset",
+    "matrices_to_dataset",
+    "matrices_from_dataset",
+    "state_labels",
+    "model_matrices",
 ]
 
 #: Input names of the beam models: actuator voltage (V), tip force (N).
@@ -83,8 +104,6 @@ INPUTS = ("V", "f")
 #: Output names of the beam models: tip deflection (m), sensor voltage (V).
 OUTPUTS = ("y", "v_s")
 
-_UNITS_IN = {"V": "V", "f": "N", "n": "1"}
-_UNITS_OUT = {"y": "m", "v_s": "V", "V": "V", "z_V": "m", "v_meas": "V"}
 
 
 def select_modes(n_modes: int, modes: int | Sequence[int] | None) -> NDArray[np.intp]:
@@ -193,6 +212,48 @@ def _state_names(idx: Sequence[int]) -> list[str]:
     return names
 
 
+def _one_case(modal: ModalData, modes) -> NDArray[np.intp]:
+    if not isinstance(modal, ModalData):
+        raise TypeError(f"modal must be a ModalData (or ModalResult), got {type(modal).__name__}")
+    if modal.batch_size is not None:
+        raise ValueError(f"modal is a batch of {modal.batch_size} samples: a state-space model "
+                         "holds one case, pass modal.sample(i)")
+    return select_modes(modal.n_modes, modes)
+
+
+def modal_model(modal: ModalData, modes: int | Sequence[int] | None = None) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """The matrices of :func:`modal_state_space`, without python-control.
+
+    Parameters
+    ----------
+    modal : ModalData
+        Modal data of one case.
+    modes : None, int or sequence of int, optional
+        As in :func:`modal_state_space`.
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+        Inputs ``[V, f]`` (:data:`INPUTS`), outputs ``[y, v_s]``
+        (:data:`OUTPUTS`), states ``[eta_k, eta_k_dot, ...]`` of the kept modes.
+
+    Examples
+    --------
+    >>> from piezofgm.beam.modal import ModalData
+    >>> A, B, C, D = modal_model(ModalData([2.0], [0.1], [0.5], [1.0], [3.0], [4.0]))
+    >>> A.tolist(), B.tolist()
+    ([[0.0, 1.0], [-4.0, -0.4]], [[0.0, 0.0], [0.5, 1.0]])
+    """
+    idx = _one_case(modal, modes)
+    return modal_matrices(*(getattr(modal, f)[idx] for f in
+                            ("omega", "zeta", "b_actuator", "b_force", "c_output", "c_sensor")))
+
+
+def state_labels(modal: ModalData, modes: int | Sequence[int] | None = None) -> list[str]:
+    """State names of :func:`modal_model` (``eta_k``, ``eta_k_dot``, k the 1-based mode number)."""
+    return _state_names(_one_case(modal, modes))
+
+
 def modal_state_space(modal: ModalData, modes: int | Sequence[int] | None = None) -> control.StateSpace:
     """Modal state-space model of the beam with named signals.
 
@@ -231,16 +292,54 @@ def modal_state_space(modal: ModalData, modes: int | Sequence[int] | None = None
     >>> round(float(G.dcgain()[0, 1]), 12)
     0.75
     """
-    if not isinstance(modal, ModalData):
-        raise TypeError(f"modal must be a ModalData (or ModalResult), got {type(modal).__name__}")
-    if modal.batch_size is not None:
-        raise ValueError(f"modal is a batch of {modal.batch_size} samples: a state-space model "
-                         "holds one case, pass modal.sample(i)")
-    idx = select_modes(modal.n_modes, modes)
-    A, B, C, D = modal_matrices(*(getattr(modal, f)[idx] for f in
-                                  ("omega", "zeta", "b_actuator", "b_force", "c_output", "c_sensor")))
+    import control
+
+    idx = _one_case(modal, modes)
+    A, B, C, D = modal_model(modal, modes)
     return control.ss(A, B, C, D, inputs=list(INPUTS), outputs=list(OUTPUTS),
                       states=_state_names(idx), name=f"beam_{idx.size}_modes")
+
+
+def model_matrices(sys, name: str = "sys") -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """The matrices ``(A, B, C, D)`` of a continuous-time model, as float arrays.
+
+    Parameters
+    ----------
+    sys : control.StateSpace or (A, B, C, D)
+        A model, or its matrices (returned as 2-D float arrays, ``A`` of shape
+        ``(n, n)`` with ``n = 0`` for a static gain).
+    name : str, optional
+        Name of the argument in error messages.
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+
+    Raises
+    ------
+    TypeError
+        If ``sys`` is neither.
+    ValueError
+        If ``sys`` is a discrete-time model.
+
+    Examples
+    --------
+    >>> [M.shape for M in model_matrices(([], [], [], [[0.5]]))]
+    [(0, 0), (0, 1), (1, 0), (1, 1)]
+    """
+    if isinstance(sys, (tuple, list)) and len(sys) == 4:
+        A, B, C, D = (np.asarray(M, dtype=float) for M in sys)
+        D = np.atleast_2d(D)
+        n = int(round(np.sqrt(A.size)))
+        return A.reshape(n, n), B.reshape(n, D.shape[1]), C.reshape(D.shape[0], n), D
+    import control  # a model that is not its matrices: python-control is loaded already
+
+    if not isinstance(sys, control.StateSpace):
+        raise TypeError(f"{name} must be a control.StateSpace or its matrices (A, B, C, D), "
+                        f"got {type(sys).__name__}")
+    if sys.isdtime(strict=True):
+        raise ValueError(f"{name} must be a continuous-time model (dt = 0)")
+    return tuple(np.asarray(M, dtype=float) for M in (sys.A, sys.B, sys.C, sys.D))
 
 
 def _index(labels: Sequence[str], name: str, what: str, sysname: str) -> int:
@@ -330,6 +429,8 @@ def closed_loop(G: control.StateSpace, K: control.StateSpace) -> control.StateSp
         :class:`~piezofgm.models.interconnect.IllPosedLoopError` if the loop
         is ill-posed (``1 - D_K D_{v_s V}`` singular).
     """
+    import control
+
     if K.ninputs != 1 or K.noutputs != 1:
         raise ValueError(f"K must be SISO, got {K.noutputs}x{K.ninputs}")
     if not (G.isctime() and K.isctime()):
@@ -342,16 +443,79 @@ def closed_loop(G: control.StateSpace, K: control.StateSpace) -> control.StateSp
     return lower_lft(P, K, 1, 1, name="closed_loop")
 
 
-def spectral_abscissa(sys: control.StateSpace) -> float:
-    """Largest real part of the eigenvalues of ``sys.A`` (``-inf`` if no states)."""
-    A = np.asarray(sys.A, dtype=float)
+def closed_loop_data(G: Sequence[ArrayLike], K: Sequence[ArrayLike]) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """The matrices of :func:`closed_loop`, without python-control.
+
+    Parameters
+    ----------
+    G : (A, B, C, D)
+        Beam model with inputs ``[V, f]`` and outputs ``[y, v_s]`` in that
+        order (:func:`modal_model`).
+    K : (Ak, Bk, Ck, Dk)
+        SISO controller ``V = K v_s`` (positive feedback).
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+        Closed loop from ``f`` to ``[y, V]``, states of ``G`` then of ``K``.
+
+    Raises
+    ------
+    ValueError
+        If ``K`` is not SISO;
+        :class:`~piezofgm.models.interconnect.IllPosedLoopError` if the loop
+        is ill-posed.
+
+    Examples
+    --------
+    A static gain ``V = -2 v_s`` on one mode ``s^2 + 4`` with ``b_a = c_s = 1``
+    adds a stiffness 2:
+
+    >>> import numpy as np
+    >>> G = (np.array([[0.0, 1.0], [-4.0, 0.0]]), np.array([[0.0, 0.0], [1.0, 1.0]]),
+    ...      np.array([[1.0, 0.0], [1.0, 0.0]]), np.zeros((2, 2)))
+    >>> K = (np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[-2.0]]))
+    >>> closed_loop_data(G, K)[0].tolist()
+    [[0.0, 1.0], [-6.0, 0.0]]
+    """
+    Ak, Bk, Ck, Dk = (np.asarray(M, dtype=float) for M in K)
+    if Dk.shape != (1, 1):
+        raise ValueError(f"K must be SISO, got {Dk.shape[0]}x{Dk.shape[1]}")
+    nk = Ak.shape[0]
+    Ak, Bk, Ck = Ak.reshape(nk, nk), Bk.reshape(nk, 1), Ck.reshape(1, nk)
+    A, B, C, D = (np.asarray(M, dtype=float) for M in G)
+    return lower_lft_data(*feedback_plant_data(A, B, C, D), Ak, Bk, Ck, Dk, 1, 1)
+
+
+def spectral_abscissa(sys) -> float:
+    """Largest real part of the eigenvalues of a model's state matrix (``-inf`` if no states).
+
+    Parameters
+    ----------
+    sys : control.StateSpace, (A, B, C, D) or array_like
+        A model, its matrices, or its state matrix ``A``.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> spectral_abscissa([[-1.0, 3.0], [0.0, -2.0]])
+    -1.0
+    """
+    if hasattr(sys, "A"):
+        sys = sys.A
+    elif isinstance(sys, tuple):
+        sys = sys[0]
+    A = np.asarray(sys, dtype=float)
     if A.size == 0:
         return -np.inf
     return float(np.max(np.linalg.eigvals(A).real))
 
 
-def is_stable(sys: control.StateSpace, tol: float = 0.0) -> bool:
-    """True if every eigenvalue of ``sys.A`` has real part ``< -tol``."""
+def is_stable(sys, tol: float = 0.0) -> bool:
+    """True if every eigenvalue of the state matrix has real part ``< -tol`` (``sys`` as in :func:`spectral_abscissa`)."""
     return spectral_abscissa(sys) < -tol
 
 
@@ -424,6 +588,57 @@ def robust_plant_from_parts(
     *, A, B, C, D, inputs, outputs, n_delta, effort_weight, noise_weight, states, name
 ) -> control.StateSpace:
     """Assemble a generalized plant (shared by :func:`nominal_plant`, :func:`robust_plant`)."""
+    import control
+
+    mats = plant_data(A, B, C, D, n_delta, effort_weight, noise_weight, inputs=inputs, outputs=outputs,
+                      name=name)
+    dl = list(range(n_delta))
+    return control.ss(*mats,
+                      inputs=[inputs[i] for i in dl] + ["f", "n", "V"],
+                      outputs=[outputs[i] for i in dl] + ["y", "z_V", "v_meas"],
+                      states=states, name=name)
+
+
+def plant_data(
+    A: ArrayLike, B: ArrayLike, C: ArrayLike, D: ArrayLike, n_delta: int, effort_weight: float,
+    noise_weight: float, *, inputs: Sequence[str] | None = None, outputs: Sequence[str] | None = None,
+    name: str = "plant",
+) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """The matrices of :func:`nominal_plant` (``n_delta = 0``) and :func:`robust_plant`, without python-control.
+
+    Parameters
+    ----------
+    A, B, C, D : array_like
+        Beam model (or uncertain model): the first ``n_delta`` inputs and
+        outputs are the uncertainty channels, then ``inputs`` and ``outputs``
+        name the others.
+    n_delta : int
+        Number of uncertainty channels.
+    effort_weight, noise_weight : float
+        As in :func:`nominal_plant`.
+    inputs, outputs : sequence of str, optional
+        Signal names of the model's inputs and outputs; default: the
+        uncertainty channels, then ``[V, f]`` and ``[y, v_s]``.
+    name : str, optional
+        Name of the plant in error messages.
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+        Inputs ``[w_delta..., f, n, V]``, outputs ``[z_delta..., y, z_V, v_meas]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> A, B, C, D = plant_data(-np.eye(1), [[1.0, 2.0]], [[3.0], [4.0]], np.zeros((2, 2)), 0, 0.5, 0.1)
+    >>> B.tolist(), D.tolist()
+    ([[2.0, 0.0, 1.0]], [[0.0, 0.0, 0.0], [0.0, 0.0, 0.5], [0.0, 0.1, 0.0]])
+    """
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (A, B, C, D))
+    if inputs is None:
+        inputs = [f"w_delta_{i}" for i in range(n_delta)] + list(INPUTS)
+    if outputs is None:
+        outputs = [f"z_delta_{i}" for i in range(n_delta)] + list(OUTPUTS)
     if not (np.isfinite(effort_weight) and effort_weight > 0):
         raise ValueError(f"effort_weight must be > 0, got {effort_weight}")
     if not (np.isfinite(noise_weight) and noise_weight > 0):
@@ -453,86 +668,4 @@ def robust_plant_from_parts(
     Ds = drow(isn)
     Ds[0, n_delta + 1] = noise_weight
     Dp = np.vstack([Dd, Dy, Dz, Ds])
-    return control.ss(A, Bp, Cp, Dp,
-                      inputs=[inputs[i] for i in dl] + ["f", "n", "V"],
-                      outputs=[outputs[i] for i in dl] + ["y", "z_V", "v_meas"],
-                      states=states, name=name)
-
-
-def statespace_to_dataset(sys: control.StateSpace, name: str) -> xr.Dataset:
-    """Store a state-space model as four NetCDF-ready variables.
-
-    Parameters
-    ----------
-    sys : control.StateSpace
-        Continuous-time model.
-    name : str
-        Prefix of the variables ``{name}_A``, ``{name}_B``, ``{name}_C``,
-        ``{name}_D`` (dims ``{name}_state``, ``{name}_input``,
-        ``{name}_output``, and ``{name}_state_col`` for the columns of ``A``;
-        the signal names are the coordinates).
-
-    Returns
-    -------
-    xarray.Dataset
-        With ``units`` and ``long_name`` on every variable and coordinate.
-    """
-    if not sys.isctime():
-        raise ValueError("only continuous-time systems are stored")
-    sd, idim, odim = f"{name}_state", f"{name}_input", f"{name}_output"
-    sd2 = f"{name}_state_col"
-    ins, outs, sts = list(sys.input_labels), list(sys.output_labels), list(sys.state_labels)
-    coords = {
-        sd: (sd, np.array(sts, dtype=str), {"units": "1", "long_name": f"states of {name}"}),
-        sd2: (sd2, np.array(sts, dtype=str),
-              {"units": "1", "long_name": f"states of {name} (column index of the state matrix)"}),
-        idim: (idim, np.array(ins, dtype=str), {"units": "1", "long_name": f"inputs of {name}"}),
-        odim: (odim, np.array(outs, dtype=str), {"units": "1", "long_name": f"outputs of {name}"}),
-    }
-    unit_note = ("signal units: inputs " + ", ".join(f"{s} [{_UNITS_IN.get(s, '?')}]" for s in ins)
-                 + "; outputs " + ", ".join(f"{s} [{_UNITS_OUT.get(s, '?')}]" for s in outs))
-    ds = xr.Dataset(
-        {
-            f"{name}_A": ((sd, sd2), np.asarray(sys.A, float),
-                          {"units": "1/s (mixed by state)", "long_name": f"state matrix of {name}"}),
-            f"{name}_B": ((sd, idim), np.asarray(sys.B, float),
-                          {"units": "mixed (state/s per input)", "long_name": f"input matrix of {name}"}),
-            f"{name}_C": ((odim, sd), np.asarray(sys.C, float),
-                          {"units": "mixed (output per state)", "long_name": f"output matrix of {name}"}),
-            f"{name}_D": ((odim, idim), np.asarray(sys.D, float),
-                          {"units": "mixed (output per input)", "long_name": f"feedthrough of {name}",
-                           "comment": unit_note}),
-        },
-        coords=coords,
-    )
-    return ds
-
-
-def statespace_from_dataset(ds: xr.Dataset, name: str) -> control.StateSpace:
-    """Read back a model written by :func:`statespace_to_dataset`.
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        Dataset holding ``{name}_A`` ... ``{name}_D``.
-    name : str
-        Prefix used when writing.
-
-    Returns
-    -------
-    control.StateSpace
-        With the stored signal names.
-    """
-    missing = [f"{name}_{m}" for m in "ABCD" if f"{name}_{m}" not in ds]
-    if missing:
-        raise KeyError(f"dataset lacks {missing}")
-    A, B, C, D = (np.asarray(ds[f"{name}_{m}"].values, float) for m in "ABCD")
-    nx = A.shape[0]
-    A = A.reshape(nx, nx)
-    B = B.reshape(nx, D.shape[1])
-    C = C.reshape(D.shape[0], nx)
-    kw = dict(inputs=[str(s) for s in ds[f"{name}_input"].values],
-              outputs=[str(s) for s in ds[f"{name}_output"].values])
-    if nx:
-        kw["states"] = [str(s) for s in ds[f"{name}_state"].values]
-    return control.ss(A, B, C, D, name=name, **kw)
+    return A, Bp, Cp, Dp

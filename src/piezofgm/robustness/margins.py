@@ -30,6 +30,10 @@ surface), scans ``k`` upward from zero, bisects the first crossings and
 polishes the best direction locally: a perturbation of size ``k`` exists
 that destabilises, so ``k_m <= k``. The scan does not start at the
 guarantee, so a destabilising scale below it (a contradiction) can be found.
+
+Models are given as :class:`control.StateSpace` or as their matrices
+``(A, B, C, D)``; the ``*_data`` functions return matrices (what the margins
+stage passes), the others a :class:`control.StateSpace`.
 """
 
 from __future__ import annotations
@@ -37,23 +41,24 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Sequence
 
-import control
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from piezofgm.models import simulation
 from piezofgm.models.interconnect import lower_lft_data, upper_lft_data
-from piezofgm.models.statespace import feedback_plant_data
+from piezofgm.models.statespace import feedback_plant_data, model_matrices
 from piezofgm.models.uncertainty import UncertaintyStructure
 from piezofgm.robustness.axis import certify_level, pole_residue_form
 from piezofgm.robustness.mu import mu_peak_bound, regularize, structure_of
 
 __all__ = [
     "uncertain_closed_loop",
+    "uncertain_closed_loop_data",
     "MarginResult",
     "robust_stability_margin",
     "destabilizing_search",
     "real_blocks_model",
+    "real_blocks_data",
 ]
 
 
@@ -91,14 +96,49 @@ def uncertain_closed_loop(
         closed by :func:`piezofgm.models.interconnect.lower_lft_data` on the
         plant of :func:`piezofgm.models.statespace.feedback_plant_data`.
     """
+    import control
+
+    return control.ss(*uncertain_closed_loop_data(M, n_delta, K, extra=extra, state_feedback=state_feedback))
+
+
+def uncertain_closed_loop_data(
+    M, n_delta: int, K=None, *, extra=None, state_feedback: ArrayLike | None = None,
+) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """The matrices of :func:`uncertain_closed_loop`, without python-control.
+
+    Parameters
+    ----------
+    M, K, extra : (A, B, C, D) or control.StateSpace
+        As in :func:`uncertain_closed_loop` (matrices, or models).
+    n_delta : int
+        Number of uncertainty channels.
+    state_feedback : array_like, optional
+        Instead of ``K``: gain of ``V = -k x`` on the states of ``M``.
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+        Inputs ``[w_delta, f]``, outputs ``[z_delta, y, V]``.
+
+    Examples
+    --------
+    One undamped mode ``s^2 + 1`` (no uncertainty channel) with the static
+    gain ``V = -v_s``, ``b_a = c_s = 1``, gets the stiffness 2:
+
+    >>> import numpy as np
+    >>> M = (np.array([[0.0, 1.0], [-1.0, 0.0]]), np.array([[0.0, 0.0], [1.0, 1.0]]),
+    ...      np.array([[1.0, 0.0], [1.0, 0.0]]), np.zeros((2, 2)))
+    >>> uncertain_closed_loop_data(M, 0, ([], [], [], [[-1.0]]))[0].tolist()
+    [[0.0, 1.0], [-2.0, 0.0]]
+    """
     q = int(n_delta)
-    A, B, C, D = (np.asarray(X, float) for X in (M.A, M.B, M.C, M.D))
-    if M.ninputs != q + 2 or M.noutputs != q + 2:
+    A, B, C, D = model_matrices(M, "M")
+    if B.shape[1] != q + 2 or C.shape[0] != q + 2:
         raise ValueError(f"M must have n_delta + 2 = {q + 2} inputs and outputs")
     if np.any(D[q:, q:] != 0) or np.any(D[:q, q:] != 0) or np.any(D[q:, :q] != 0):
         raise ValueError("M must have no feedthrough outside the uncertainty channels")
     if extra is not None:
-        Ae, Be, Ce = (np.asarray(X, float) for X in (extra.A, extra.B, extra.C))
+        Ae, Be, Ce, _ = model_matrices(extra, "extra")
         nx, ne = A.shape[0], Ae.shape[0]
         A = np.block([[A, np.zeros((nx, ne))], [np.zeros((ne, nx)), Ae]])
         B = np.vstack([B, np.hstack([np.zeros((ne, q)), Be])])
@@ -110,12 +150,12 @@ def uncertain_closed_loop(
         k[0, : kk.size] = kk
         P = feedback_plant_data(A, B, C, D, n_delta=q, measurement="states")
         K_data = (np.zeros((0, 0)), np.zeros((0, nx)), np.zeros((1, 0)), -k)
-        return control.ss(*lower_lft_data(*P, *K_data, nx, 1))
-    if K is None or K.ninputs != 1 or K.noutputs != 1:
-        raise ValueError("K must be a SISO control.StateSpace (or give state_feedback)")
+        return lower_lft_data(*P, *K_data, nx, 1)
+    K_data = None if K is None else model_matrices(K, "K")
+    if K_data is None or K_data[3].shape != (1, 1):
+        raise ValueError("K must be a SISO controller (or give state_feedback)")
     P = feedback_plant_data(A, B, C, D, n_delta=q)
-    K_data = tuple(np.asarray(X, float) for X in (K.A, K.B, K.C, K.D))
-    return control.ss(*lower_lft_data(*P, *K_data, 1, 1))
+    return lower_lft_data(*P, *K_data, 1, 1)
 
 
 @dataclass
@@ -265,7 +305,7 @@ def _polish(unstable, d: NDArray, b: float, floor: float, iterations: int) -> tu
 
 
 def destabilizing_search(
-    sys: control.StateSpace,
+    sys,
     blocks: Sequence,
     *,
     k_max: float,
@@ -292,9 +332,9 @@ def destabilizing_search(
 
     Parameters
     ----------
-    sys : control.StateSpace
+    sys : (A, B, C, D) or control.StateSpace
         Closed loop with the uncertainty channels first (as
-        :func:`uncertain_closed_loop`); only ``A`` and the channel blocks of
+        :func:`uncertain_closed_loop_data`); only ``A`` and the channel blocks of
         ``B``, ``C``, ``D`` are used.
     blocks : UncertaintyStructure or sequence
         The structure (complex blocks are held at zero).
@@ -326,10 +366,8 @@ def destabilizing_search(
     bl = structure_of(blocks)
     q = bl.n_channels
     rng = np.random.default_rng(0) if rng is None else rng
-    A = np.asarray(sys.A, float)
-    B1 = np.asarray(sys.B, float)[:, :q]
-    C1 = np.asarray(sys.C, float)[:q]
-    D11 = np.asarray(sys.D, float)[:q, :q]
+    A, B, C, D = model_matrices(sys)
+    B1, C1, D11 = B[:, :q], C[:q], D[:q, :q]
     real = np.array([b.kind == "real" for b in bl])
     structured, rand = _search_directions(len(bl), real, samples, rng, max_vertices, directions)
     dirs = np.vstack([structured, rand])
@@ -408,7 +446,7 @@ def _regularisation_maps(bl: UncertaintyStructure, epsilon: float) -> tuple[NDAr
 
 
 def robust_stability_margin(
-    sys: control.StateSpace,
+    sys,
     blocks: Sequence,
     w: ArrayLike,
     *,
@@ -434,7 +472,7 @@ def robust_stability_margin(
 
     Parameters
     ----------
-    sys : control.StateSpace
+    sys : (A, B, C, D) or control.StateSpace
         Closed loop with the uncertainty channels first (inputs ``w_delta``
         then others, outputs ``z_delta`` then others), asymptotically stable
         at ``Delta = 0``.
@@ -470,7 +508,7 @@ def robust_stability_margin(
     """
     bl = structure_of(blocks)
     q = bl.n_channels
-    A = np.asarray(sys.A, float)
+    A, B, C, D = model_matrices(sys)
     if A.size and np.linalg.eigvals(A).real.max() >= 0:
         raise ValueError("nominal closed loop is not stable: no robust stability margin")
     w = np.unique(np.abs(np.asarray(w, dtype=float).reshape(-1)))
@@ -479,14 +517,12 @@ def robust_stability_margin(
         wp = np.abs(np.linalg.eigvals(A).imag)
         grid.append(wp[(wp >= w.min()) & (wp <= w.max())])
     wg = np.unique(np.concatenate(grid))
-    B1 = np.asarray(sys.B, float)[:, :q]
-    C1 = np.asarray(sys.C, float)[:q]
-    D11 = np.asarray(sys.D, float)[:q, :q]
+    B1, C1, D11 = B[:, :q], C[:q], D[:q, :q]
     form = pole_residue_form(A, B1, C1, D11, check_w=wg)
     if epsilon > 0:
         form = form.mapped(*_regularisation_maps(bl, epsilon))
     ba = regularize(np.zeros((q, q)), bl, epsilon)[1]
-    sub = control.ss(A, B1, C1, D11)
+    sub = (A, B1, C1, D11)
 
     found: list = []  # the grid's scalings: the first candidates of the proof
 
@@ -559,8 +595,42 @@ def real_blocks_model(unc) -> tuple[control.StateSpace, UncertaintyStructure]:
     structure : UncertaintyStructure
         The real blocks, with their names (``structure.n_channels`` real channels).
     """
-    real, keep = unc.structure.select("real")
-    ins = list(keep) + [unc.n_delta, unc.n_delta + 1]
-    M = unc.M
-    Mr = control.ss(M.A, np.asarray(M.B)[:, ins], np.asarray(M.C)[ins, :], np.asarray(M.D)[np.ix_(ins, ins)])
-    return Mr, real
+    import control
+
+    Mr, real = real_blocks_data(unc.M, unc.structure)
+    return control.ss(*Mr), real
+
+
+def real_blocks_data(M, structure: UncertaintyStructure) -> tuple[tuple[NDArray, ...], UncertaintyStructure]:
+    """The matrices of :func:`real_blocks_model`, from the uncertain model's matrices and structure.
+
+    Parameters
+    ----------
+    M : (A, B, C, D) or control.StateSpace
+        Uncertain model (inputs ``[w_delta..., V, f]``; e.g.
+        :func:`piezofgm.models.statespace.matrices_from_dataset`).
+    structure : UncertaintyStructure
+        Its blocks (:func:`piezofgm.models.lft.structure_from_dataset`).
+
+    Returns
+    -------
+    M : (A, B, C, D)
+        Inputs ``[w_real..., V, f]``, outputs ``[z_real..., y, v_s]``.
+    structure : UncertaintyStructure
+        The real blocks.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from piezofgm.models.uncertainty import UncertaintyStructure
+    >>> st = UncertaintyStructure.from_arrays(["real", "complex"], [1, 1], ["omega_1", "trunc_y"])
+    >>> M = (-np.eye(1), np.arange(4.0)[None], np.arange(4.0)[:, None], np.zeros((4, 4)))
+    >>> (A, B, C, D), real = real_blocks_data(M, st)
+    >>> B.tolist(), real.names
+    ([[0.0, 2.0, 3.0]], ('omega_1',))
+    """
+    real, keep = structure.select("real")
+    nd = structure.n_channels
+    ins = list(keep) + [nd, nd + 1]
+    A, B, C, D = model_matrices(M, "M")
+    return (A, B[:, ins], C[ins, :], D[np.ix_(ins, ins)]), real

@@ -13,7 +13,7 @@ Two levels of uncertainty are sampled:
   (:func:`material_models`).
 
 Every sample's full-order modal model is closed with a fixed controller (an
-output-feedback :class:`control.StateSpace` ``V = K v_s``, or a state
+output feedback ``V = K v_s``, its matrices or a :class:`control.StateSpace`, or a state
 feedback ``V = -K x_r`` on the first modal states) in one batched
 :func:`piezofgm.models.interconnect.lower_lft_data`, and evaluated in one
 batched pass (:func:`evaluate_closed_loops`): stability from the eigenvalues
@@ -27,16 +27,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable, Mapping, Sequence
 
-import control
 import numpy as np
 import scipy.linalg
-import scipy.stats
 from numpy.typing import ArrayLike, NDArray
 
 from piezofgm.beam.modal import ModalData
 from piezofgm.models import simulation
 from piezofgm.models.interconnect import lower_lft_data
-from piezofgm.models.statespace import feedback_plant_data, modal_matrices
+from piezofgm.models.statespace import feedback_plant_data, modal_matrices, model_matrices
 from piezofgm.models.uncertainty import UncertaintyStructure
 
 __all__ = [
@@ -221,6 +219,7 @@ def sample_material_factors(
             raise ValueError(f"montecarlo.material.{name}: spread must be in [0, {limit:.3g}) "
                              f"for a {distribution} distribution, got {s}")
         if distribution == "normal":
+            import scipy.stats  # here: the stages that only close loops do not load it
             u = scipy.stats.truncnorm.rvs(-3.0, 3.0, size=int(samples), random_state=rng)
         else:
             u = rng.uniform(-1.0, 1.0, size=int(samples))
@@ -272,7 +271,7 @@ def _plant_batch(modal: ModalData) -> tuple[NDArray, ...]:
 
 
 def closed_loop_batch(
-    modal: ModalData, K: control.StateSpace
+    modal: ModalData, K
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Closed loops of a batch of modal models with one output-feedback controller.
 
@@ -284,8 +283,8 @@ def closed_loop_batch(
     ----------
     modal : ModalData
         One model or a batch of ``S`` models.
-    K : control.StateSpace
-        SISO continuous-time controller.
+    K : (A, B, C, D) or control.StateSpace
+        SISO continuous-time controller (its matrices, or the model).
 
     Returns
     -------
@@ -295,10 +294,11 @@ def closed_loop_batch(
     C : ndarray, shape (S, 2, N + nk)
         Rows: tip deflection ``y`` (m) and actuator voltage ``V`` (V).
     """
-    if not isinstance(K, control.StateSpace) or K.ninputs != 1 or K.noutputs != 1:
-        raise ValueError("K must be a SISO control.StateSpace")
+    K = model_matrices(K, "K")
+    if K[3].shape != (1, 1):
+        raise ValueError(f"K must be SISO, got {K[3].shape[0]}x{K[3].shape[1]}")
     P = feedback_plant_data(*_plant_batch(modal))
-    Acl, Bcl, Ccl, _ = lower_lft_data(*P, *(np.asarray(X, dtype=float) for X in (K.A, K.B, K.C, K.D)), 1, 1)
+    Acl, Bcl, Ccl, _ = lower_lft_data(*P, *K, 1, 1)
     return Acl, Bcl[..., 0], Ccl
 
 
@@ -356,10 +356,10 @@ def clopper_pearson(k: int, n: int, confidence: float = 0.95) -> tuple[float, fl
         Bounds of the interval; ``low = 0`` if ``k = 0``, ``high = 1`` if ``k = n``.
     """
     k, n = int(k), int(n)
-    if n < 1 or not 0 <= k <= n:
-        raise ValueError(f"need 0 <= k <= n and n >= 1, got k={k}, n={n}")
-    if not 0 < confidence < 1:
-        raise ValueError(f"confidence must be in (0, 1), got {confidence}")
+    if n < 1 or not 0 <= k <= n or not 0 < confidence < 1:
+        raise ValueError(f"need 0 <= k <= n, n >= 1 and 0 < confidence < 1, got k={k}, n={n}, "
+                         f"confidence={confidence}")
+    import scipy.stats  # here: the stages that only close loops do not load it
     a = 1.0 - confidence
     low = 0.0 if k == 0 else float(scipy.stats.beta.ppf(a / 2, k, n - k + 1))
     high = 1.0 if k == n else float(scipy.stats.beta.ppf(1 - a / 2, k + 1, n - k))
@@ -560,9 +560,9 @@ def close_loops(modal: ModalData, controller) -> tuple[NDArray, NDArray, NDArray
     ----------
     modal : ModalData
         Batch of models.
-    controller : control.StateSpace, array_like or None
-        :class:`control.StateSpace`: output feedback ``V = K v_s``; a 1-D
-        gain: state feedback ``V = -k x_r``; ``None``: open loop (``V = 0``).
+    controller : tuple, control.StateSpace, array_like or None
+        Matrices ``(A, B, C, D)`` or a :class:`control.StateSpace`: output feedback ``V = K v_s``;
+        a 1-D gain (array or list): state feedback ``V = -k x_r``; ``None``: open loop (``V = 0``).
 
     Returns
     -------
@@ -571,7 +571,7 @@ def close_loops(modal: ModalData, controller) -> tuple[NDArray, NDArray, NDArray
     """
     if controller is None:
         return state_feedback_closed_loop_batch(modal, np.zeros(2))
-    if isinstance(controller, control.StateSpace):
+    if isinstance(controller, tuple) or hasattr(controller, "A"):
         return closed_loop_batch(modal, controller)
     return state_feedback_closed_loop_batch(modal, controller)
 

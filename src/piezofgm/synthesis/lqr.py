@@ -17,14 +17,15 @@ by the sensor voltage,
 with ``L = S C^T / v`` from the filter Riccati equation for a tip force of
 intensity ``w`` and a sensor noise of intensity ``v``. As an output-feedback
 controller it is a :class:`control.StateSpace` with the sign convention of
-:func:`piezofgm.statespace.closed_loop` (``V = K_lqg v_s``).
+:func:`piezofgm.statespace.closed_loop` (``V = K_lqg v_s``); the ``*_matrices``
+functions give its matrices ``(A, B, C, D)`` without python-control (what
+the pipeline's stages pass).
 """
 
 from __future__ import annotations
 
 from typing import Callable
 
-import control
 import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
@@ -35,11 +36,17 @@ __all__ = [
     "lqr_gain",
     "kalman_gain",
     "lqg_controller",
+    "lqg_matrices",
     "select_weight",
     "modal_lqr",
     "modal_lqg",
+    "modal_lqg_matrices",
     "controllers_from_dataset",
+    "controller_matrices_from_dataset",
 ]
+
+#: Signal names of the LQG controller: it reads the sensor voltage and drives the actuator.
+LQG_INPUTS, LQG_OUTPUTS = ("v_s",), ("V",)
 
 Q_KINDS = ("modal_energy", "identity")
 
@@ -178,6 +185,8 @@ def kalman_gain(
 def lqg_controller(A: ArrayLike, B: ArrayLike, C: ArrayLike, K: ArrayLike, L: ArrayLike) -> control.StateSpace:
     """Observer-based controller ``V = -K x_hat`` from the sensor voltage.
 
+    The :class:`control.StateSpace` of :func:`lqg_matrices`.
+
     Parameters
     ----------
     A : array_like, shape (n, n)
@@ -198,6 +207,32 @@ def lqg_controller(A: ArrayLike, B: ArrayLike, C: ArrayLike, K: ArrayLike, L: Ar
         feedback convention ``V = K_lqg v_s`` of
         :func:`piezofgm.statespace.closed_loop`.
     """
+    import control
+
+    return control.ss(*lqg_matrices(A, B, C, K, L), inputs=list(LQG_INPUTS), outputs=list(LQG_OUTPUTS),
+                      name="lqg")
+
+
+def lqg_matrices(A: ArrayLike, B: ArrayLike, C: ArrayLike, K: ArrayLike,
+                 L: ArrayLike) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """The matrices ``(A_K, B_K, C_K, D_K)`` of :func:`lqg_controller`: ``(A - B K - L C, L, -K, 0)``.
+
+    Parameters
+    ----------
+    A, B, C, K, L : array_like
+        As in :func:`lqg_controller`.
+
+    Returns
+    -------
+    A_K, B_K, C_K, D_K : ndarray
+        The controller ``V = K_lqg v_s`` (positive feedback).
+
+    Examples
+    --------
+    >>> Ak, Bk, Ck, Dk = lqg_matrices([[0.0]], [1.0], [1.0], [[2.0]], [[3.0]])
+    >>> Ak.tolist(), Bk.tolist(), Ck.tolist(), Dk.tolist()
+    ([[-5.0]], [[3.0]], [[-2.0]], [[0.0]])
+    """
     A = np.asarray(A, dtype=float)
     n = _check_square(A, "A")
     B = np.asarray(B, dtype=float).reshape(n, 1)
@@ -205,7 +240,7 @@ def lqg_controller(A: ArrayLike, B: ArrayLike, C: ArrayLike, K: ArrayLike, L: Ar
     K = np.asarray(K, dtype=float).reshape(1, n)
     L = np.asarray(L, dtype=float).reshape(n, 1)
     Ak = A - B @ K - L @ C
-    return control.ss(Ak, L, -K, np.zeros((1, 1)), inputs=["v_s"], outputs=["V"], name="lqg")
+    return Ak, L, -K, np.zeros((1, 1))
 
 
 def select_weight(
@@ -338,6 +373,8 @@ def modal_lqg(
 ) -> tuple[control.StateSpace, NDArray[np.complex128]]:
     """LQG controller (Kalman observer of the reduced modes from the sensor voltage).
 
+    The :class:`control.StateSpace` of :func:`modal_lqg_matrices`.
+
     Parameters
     ----------
     omega, zeta, b_actuator, b_force, c_sensor : array_like, shape (r,)
@@ -354,6 +391,46 @@ def modal_lqg(
     observer_poles : ndarray
         Eigenvalues of ``A - L C`` (stable).
     """
+    import control
+
+    mats, poles = modal_lqg_matrices(omega, zeta, b_actuator, b_force, c_sensor, K, process_noise=process_noise,
+                                     sensor_noise=sensor_noise)
+    return control.ss(*mats, inputs=list(LQG_INPUTS), outputs=list(LQG_OUTPUTS), name="lqg"), poles
+
+
+def modal_lqg_matrices(
+    omega: ArrayLike,
+    zeta: ArrayLike,
+    b_actuator: ArrayLike,
+    b_force: ArrayLike,
+    c_sensor: ArrayLike,
+    K: ArrayLike,
+    *,
+    process_noise: float,
+    sensor_noise: float,
+) -> tuple[tuple[NDArray, NDArray, NDArray, NDArray], NDArray[np.complex128]]:
+    """The matrices of :func:`modal_lqg`'s controller, without python-control.
+
+    Parameters
+    ----------
+    omega, zeta, b_actuator, b_force, c_sensor, K, process_noise, sensor_noise
+        As in :func:`modal_lqg`.
+
+    Returns
+    -------
+    controller : (A_K, B_K, C_K, D_K)
+        ``V = K_lqg v_s`` (positive-feedback convention, :func:`lqg_matrices`).
+    observer_poles : ndarray
+        Eigenvalues of ``A - L C`` (stable).
+
+    Examples
+    --------
+    >>> K, _ = modal_lqr([2.0], [0.05], [1.0], 1.0)
+    >>> (Ak, Bk, Ck, Dk), poles = modal_lqg_matrices([2.0], [0.05], [1.0], [1.0], [1.0], K,
+    ...                                              process_noise=1.0, sensor_noise=1.0)
+    >>> Ak.shape, bool(poles.real.max() < 0)
+    ((2, 2), True)
+    """
     w = np.atleast_1d(np.asarray(omega, dtype=float))
     z = np.atleast_1d(np.asarray(zeta, dtype=float))
     r = w.size
@@ -369,7 +446,7 @@ def modal_lqg(
         Bf[2 * i + 1] = np.atleast_1d(b_force)[i]
         Cs[2 * i] = np.atleast_1d(c_sensor)[i]
     L, _, poles = kalman_gain(A, Bf, Cs, process_noise, sensor_noise)
-    return lqg_controller(A, Bv, Cs, np.asarray(K, dtype=float)[None, :], L), poles
+    return lqg_matrices(A, Bv, Cs, np.asarray(K, dtype=float)[None, :], L), poles
 
 
 def controllers_from_dataset(ds) -> dict[str, NDArray[np.float64] | control.StateSpace]:
@@ -394,12 +471,53 @@ def controllers_from_dataset(ds) -> dict[str, NDArray[np.float64] | control.Stat
     ------
     KeyError
         If a controller of the coordinate is missing from the dataset.
+
+    See Also
+    --------
+    controller_matrices_from_dataset : the same with the LQG controllers as matrices.
     """
     from piezofgm.models.statespace import statespace_from_dataset
 
-    out: dict[str, NDArray[np.float64] | control.StateSpace] = {}
+    return {c: statespace_from_dataset(ds, f"K{c}") if c.startswith("lqg_") else K
+            for c, K in controller_matrices_from_dataset(ds).items()}
+
+
+def controller_matrices_from_dataset(ds) -> dict[str, NDArray[np.float64] | tuple[NDArray, ...]]:
+    """The LQR and LQG controllers of an LQR comparison dataset, as arrays (without python-control).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        As in :func:`controllers_from_dataset`.
+
+    Returns
+    -------
+    dict
+        ``lqr_<label>``: gain of ``V = -K x_r`` (ndarray, shape (2 r,));
+        ``lqg_<label>``: the matrices ``(A, B, C, D)`` of ``V = K_lqg v_s``;
+        in the order of the ``controller`` coordinate.
+
+    Raises
+    ------
+    KeyError
+        If a controller of the coordinate is missing from the dataset.
+
+    Examples
+    --------
+    >>> import numpy as np, xarray as xr
+    >>> from piezofgm.models.statespace import matrices_to_dataset
+    >>> ds = xr.Dataset({"gain": (("weight", "reduced_state"), [[1.0, 2.0]])},
+    ...                 coords={"weight": ["R1"], "controller": ["lqr_R1", "lqg_R1"]})
+    >>> ds = ds.merge(matrices_to_dataset(-np.eye(2), np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1)),
+    ...                                   "Klqg_R1", inputs=["v_s"], outputs=["V"]))
+    >>> {c: np.shape(K) if c.startswith("lqr") else K[0].shape for c, K in controller_matrices_from_dataset(ds).items()}
+    {'lqr_R1': (2,), 'lqg_R1': (2, 2)}
+    """
+    from piezofgm.models.statespace import matrices_from_dataset
+
+    out: dict[str, NDArray[np.float64] | tuple[NDArray, ...]] = {}
     for lb in ds["weight"].values:
         lb = str(lb)
         out[f"lqr_{lb}"] = np.asarray(ds["gain"].sel(weight=lb).values, dtype=float)
-        out[f"lqg_{lb}"] = statespace_from_dataset(ds, f"Klqg_{lb}")
+        out[f"lqg_{lb}"] = matrices_from_dataset(ds, f"Klqg_{lb}")
     return {str(c): out[str(c)] for c in ds["controller"].values}

@@ -26,7 +26,8 @@ Inside the package a module imports only those before it in the order
 ``checks`` < ``scaling`` < ``verification`` < ``dgkf`` < ``obstruction`` <
 ``lmis`` < ``multipliers`` < ``nominal``, ``robust`` (``dgkf`` and ``lqr``
 import none of them). The public names
-(:func:`hinfsyn_lmi`, :func:`robust_hinfsyn_lmi`, :class:`SynthesisError`,
+(:func:`hinfsyn_lmi`, :func:`robust_hinfsyn_lmi`, their array forms
+:func:`hinfsyn_lmi_data` and :func:`robust_hinfsyn_lmi_data`, :class:`SynthesisError`,
 :class:`VerifiedController`) are loaded lazily.
 """
 
@@ -36,13 +37,15 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # the lazy names, for type checkers and for static import closures
     from piezofgm.synthesis.checks import SynthesisError
-    from piezofgm.synthesis.nominal import hinfsyn_lmi
-    from piezofgm.synthesis.robust import robust_hinfsyn_lmi
+    from piezofgm.synthesis.nominal import hinfsyn_lmi, hinfsyn_lmi_data
+    from piezofgm.synthesis.robust import robust_hinfsyn_lmi, robust_hinfsyn_lmi_data
     from piezofgm.synthesis.verification import VerifiedController
 
 _LAZY = {
     "hinfsyn_lmi": ("piezofgm.synthesis.nominal", "hinfsyn_lmi"),
+    "hinfsyn_lmi_data": ("piezofgm.synthesis.nominal", "hinfsyn_lmi_data"),
     "robust_hinfsyn_lmi": ("piezofgm.synthesis.robust", "robust_hinfsyn_lmi"),
+    "robust_hinfsyn_lmi_data": ("piezofgm.synthesis.robust", "robust_hinfsyn_lmi_data"),
     "SynthesisError": ("piezofgm.synthesis.checks", "SynthesisError"),
     "VerifiedController": ("piezofgm.synthesis.verification", "VerifiedController"),
 }

@@ -26,10 +26,9 @@ import math
 import time
 from typing import Any, Sequence
 
-import control
 import numpy as np
 
-from piezofgm.models.hinfnorm import hinf_norm
+from piezofgm.models.hinfnorm import hinf_norm_data
 from piezofgm.synthesis import dgkf
 from piezofgm.synthesis.checks import (
     SynthesisError,
@@ -42,7 +41,7 @@ from piezofgm.synthesis.checks import (
 from piezofgm.synthesis.lmis import Core, backoff_and_verify, record_backoff
 from piezofgm.synthesis.verification import NormMeasure, VerifiedController, verify_controller
 
-__all__ = ["hinfsyn_lmi"]
+__all__ = ["hinfsyn_lmi", "hinfsyn_lmi_data"]
 
 #: regularisation weights (normalised units) of the Riccati refinement of singular problems
 _REFINEMENT_EPS = tuple(10.0 ** (-k / 2.0) for k in range(4, 17))
@@ -73,7 +72,7 @@ def hinfsyn_lmi(
         Continuous-time generalized plant. Inputs ``[w; u]``, outputs ``[z; y]``;
         the last ``ncon`` inputs are the control ``u`` and the last ``nmeas``
         outputs the measurement ``y``. ``D12 = 0``, ``D21 = 0`` (singular
-        problems) and ``D22 != 0`` are allowed.
+        problems) and ``D22 != 0`` are allowed. (Its matrices: :func:`hinfsyn_lmi_data`.)
     nmeas : int
         Number of measurements (last outputs of ``P``).
     ncon : int
@@ -228,6 +227,51 @@ def hinfsyn_lmi(
     return best.result(info)
 
 
+def hinfsyn_lmi_data(A, B, C, D, nmeas: int, ncon: int, **options: Any
+                     ) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...], float, dict[str, Any]]:
+    """:func:`hinfsyn_lmi` on the matrices of the plant, without python-control.
+
+    The same computation (the same LMIs, levels and verification); the
+    controller and the closed loop are returned as matrices.
+
+    Parameters
+    ----------
+    A, B, C, D : array_like
+        The generalized plant ``P`` of :func:`hinfsyn_lmi`.
+    nmeas, ncon : int
+        Number of measurements (last outputs) and controls (last inputs).
+    **options
+        The keyword options of :func:`hinfsyn_lmi`.
+
+    Returns
+    -------
+    K : (A_K, B_K, C_K, D_K)
+        Controller ``u = K y`` (positive feedback).
+    CL : (A, B, C, D)
+        Closed loop ``F_l(P, K)`` from ``w`` to ``z``.
+    gamma : float
+        As in :func:`hinfsyn_lmi`.
+    info : dict
+        As in :func:`hinfsyn_lmi` (``info["verified"]`` holds matrices).
+
+    Raises
+    ------
+    SynthesisError, ValueError
+        As :func:`hinfsyn_lmi`.
+
+    Examples
+    --------
+    The problem of :func:`hinfsyn_lmi`'s example:
+
+    >>> import numpy as np
+    >>> K, CL, gamma, info = hinfsyn_lmi_data([[1.0]], [[0.0, 1.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                                       [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]], 1, 1)
+    >>> bool(2.613 < gamma < 1.02 * 2.6131), [M.shape for M in K]
+    (True, [(1, 1), (1, 1), (1, 1), (1, 1)])
+    """
+    return hinfsyn_lmi((A, B, C, D), nmeas, ncon, **options)
+
+
 def _minimise_level(core: Core, info: dict[str, Any], refine_steps: int, solver: str,
                     solver_options: dict[str, Any]) -> float:
     """Smallest level of the LMI (scaled units): minimisation, bisection fallback,
@@ -306,7 +350,7 @@ def _bisect_level(core: Core, solver: str, solver_options: dict, rtol: float = 1
     hi = 1.0
     A, B, C, D = core.scaled[0], core.scaled[1], core.scaled[3], core.scaled[5]
     if np.max(np.linalg.eigvals(A).real) < 0:
-        hi = 1.1 * max(hinf_norm(control.ss(A, B, C, D))[0], 1e-12)
+        hi = 1.1 * max(hinf_norm_data(A, B, C, D)[0], 1e-12)
     while not feasible(hi):
         hi *= 10.0
         if n_solves > 8:

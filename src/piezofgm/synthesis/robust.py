@@ -19,9 +19,9 @@ import math
 import time
 from typing import Any, Mapping, Sequence
 
-import control
 import numpy as np
 
+from piezofgm.models.statespace import model_matrices
 from piezofgm.models.uncertainty import UncertaintyBlock, UncertaintyStructure
 from piezofgm.synthesis.checks import (
     SynthesisError,
@@ -35,7 +35,7 @@ from piezofgm.synthesis.multipliers import best_multipliers, scaled_closed_loop
 from piezofgm.synthesis.obstruction import multiplier_obstruction
 from piezofgm.synthesis.verification import RobustMeasure, uncertainty_samples
 
-__all__ = ["DK_BACKOFF", "MultiplierSearch", "robust_hinfsyn_lmi", "search_plan"]
+__all__ = ["DK_BACKOFF", "MultiplierSearch", "robust_hinfsyn_lmi", "robust_hinfsyn_lmi_data", "search_plan"]
 
 #: The D step of the D-K iteration analyses the controller of a solution at this
 #: factor above the K step's optimal level (a strictly interior point).
@@ -89,7 +89,8 @@ def robust_hinfsyn_lmi(
     Parameters
     ----------
     P : control.StateSpace
-        Generalized plant ``[w_delta; f; u] -> [z_delta; y; v]``.
+        Generalized plant ``[w_delta; f; u] -> [z_delta; y; v]`` (its
+        matrices: :func:`robust_hinfsyn_lmi_data`).
     nmeas, ncon : int
         Number of measurements and controls (last outputs / inputs of ``P``).
     blocks : UncertaintyStructure or sequence of UncertaintyBlock
@@ -219,7 +220,7 @@ def robust_hinfsyn_lmi(
     plan = search_plan(multiplier, check_float(beta_range, "beta_range", low=1.0),
                        check_int(beta_grid, "beta_grid", low=2), fallback=bool(fallback) and beta is None)
     t_start = time.perf_counter()
-    A, B, C, D = (np.asarray(M, float) for M in (P.A, P.B, P.C, P.D))
+    A, B, C, D = model_matrices(P, "P")
     totals: dict[str, Any] = {"status": {}, "retries": 0}
     sizes = list(structure.sizes)
     # a proof that the configured formulation has no solution ends the design at
@@ -262,6 +263,49 @@ def robust_hinfsyn_lmi(
         f"(outcome {outcome}): "
         + "; ".join(f"[{i + 1}] {_describe(t)}: {t['error']}" for i, t in enumerate(tried)) + skipped,
         outcome=outcome, solve_counts=dict(totals["status"]))
+
+
+def robust_hinfsyn_lmi_data(A, B, C, D, nmeas: int, ncon: int,
+                            blocks: UncertaintyStructure | Sequence[UncertaintyBlock], **options: Any
+                            ) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...], float, dict[str, Any]]:
+    """:func:`robust_hinfsyn_lmi` on the matrices of the plant, without python-control.
+
+    The same computation; the controller and the closed loop are returned as matrices.
+
+    Parameters
+    ----------
+    A, B, C, D : array_like
+        The generalized plant ``P`` of :func:`robust_hinfsyn_lmi`.
+    nmeas, ncon, blocks, **options
+        As in :func:`robust_hinfsyn_lmi`.
+
+    Returns
+    -------
+    K : (A_K, B_K, C_K, D_K)
+        Controller ``u = K y`` (positive feedback).
+    CL : (A, B, C, D)
+        Closed loop ``F_l(P, K)``.
+    alpha : float
+        As in :func:`robust_hinfsyn_lmi`.
+    info : dict
+        As in :func:`robust_hinfsyn_lmi` (``info["verified"]`` holds matrices).
+
+    Raises
+    ------
+    SynthesisError, ValueError
+        As :func:`robust_hinfsyn_lmi`.
+
+    Examples
+    --------
+
+    >>> import numpy as np
+    >>> from piezofgm.models.uncertainty import UncertaintyBlock
+    >>> K, CL, alpha, info = robust_hinfsyn_lmi_data([[-1.0]], [[1.0, 1.0, 0.0]], [[0.6], [1.0], [1.0]],
+    ...                                              np.zeros((3, 3)), 1, 1, [UncertaintyBlock("real", 1)])
+    >>> round(alpha, 2), type(K).__name__
+    (2.5, 'tuple')
+    """
+    return robust_hinfsyn_lmi((A, B, C, D), nmeas, ncon, blocks, **options)
 
 
 def _search_outcome(stats: Mapping[str, Any]) -> str:

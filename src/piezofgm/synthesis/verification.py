@@ -15,6 +15,13 @@ The other checks go further, on models the design never saw: the full-order
 modal model with the kept modes' parameters at every vertex of the
 uncertainty box (:func:`full_model_vertex_abscissa`), and the robust-performance
 certificate recomputed from the closed loop (:func:`scaled_small_gain_norm`).
+
+Models are :class:`control.StateSpace` objects or their matrices
+``(A, B, C, D)``: a design plant given as matrices (the array forms
+:func:`~piezofgm.synthesis.nominal.hinfsyn_lmi_data` and
+:func:`~piezofgm.synthesis.robust.robust_hinfsyn_lmi_data`, what the
+synthesis stage calls) gives a controller and a closed loop as matrices, and
+python-control is not imported.
 """
 
 from __future__ import annotations
@@ -25,14 +32,13 @@ import time
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Protocol, Sequence
 
-import control
 import numpy as np
 from numpy.typing import ArrayLike
 
 from piezofgm.models.hinfnorm import hinf_norm
-from piezofgm.models.interconnect import ILL_POSED_COND, IllPosedLoopError, lower_lft, upper_lft_data
-from piezofgm.models.lft import perturbed_state_space
-from piezofgm.models.statespace import closed_loop, spectral_abscissa
+from piezofgm.models.interconnect import ILL_POSED_COND, IllPosedLoopError, lower_lft, lower_lft_data, upper_lft_data
+from piezofgm.models.lft import perturbed_model
+from piezofgm.models.statespace import closed_loop_data, model_matrices, spectral_abscissa
 from piezofgm.models.uncertainty import UncertaintyStructure
 from piezofgm.synthesis.checks import SynthesisError
 
@@ -56,10 +62,12 @@ class VerifiedController:
 
     Attributes
     ----------
-    K : control.StateSpace
-        Controller, ``u = K y`` (positive feedback, as :func:`control.hinfsyn`).
-    closed_loop : control.StateSpace
-        Closed loop ``F_l(P, K)`` from the exogenous inputs to the exogenous outputs.
+    K : control.StateSpace or tuple
+        Controller, ``u = K y`` (positive feedback, as :func:`control.hinfsyn`);
+        its matrices ``(A, B, C, D)`` if the plant was given as matrices.
+    closed_loop : control.StateSpace or tuple
+        Closed loop ``F_l(P, K)`` from the exogenous inputs to the exogenous
+        outputs (matrices if the plant was).
     level : float
         The certified bound the controller was synthesised for (units of ``P``).
     achieved : float
@@ -167,6 +175,8 @@ class RobustMeasure:
 def controller_state_space(Ak, Bk, Ck, Dk, P: control.StateSpace, nmeas: int, ncon: int) -> control.StateSpace:
     """The controller as a ``control.StateSpace`` named ``'K'``, its inputs labelled
     as the measurements of ``P`` and its outputs as the controls."""
+    import control
+
     kw = {}
     try:
         kw["inputs"] = list(P.output_labels[-nmeas:])
@@ -180,9 +190,13 @@ def controller_state_space(Ak, Bk, Ck, Dk, P: control.StateSpace, nmeas: int, nc
 
 
 def design_closed_loop(P: control.StateSpace, K: control.StateSpace, nmeas: int, ncon: int) -> control.StateSpace:
-    """``F_l(P, K)`` by :func:`piezofgm.models.interconnect.lower_lft`; an ill-posed
+    """``F_l(P, K)`` by :func:`piezofgm.models.interconnect.lower_lft` (by
+    :func:`~piezofgm.models.interconnect.lower_lft_data` if ``P`` and ``K`` are
+    matrix tuples ``(A, B, C, D)``: the result is then one too); an ill-posed
     loop raises :class:`SynthesisError` (same message)."""
     try:
+        if isinstance(P, tuple) and isinstance(K, tuple):
+            return lower_lft_data(*P, *K, nmeas, ncon)
         return lower_lft(P, K, nmeas, ncon)
     except IllPosedLoopError as exc:
         raise SynthesisError(str(exc)) from exc
@@ -209,9 +223,10 @@ def verify_controller(P: control.StateSpace, K_data: Sequence[np.ndarray], nmeas
 
     Parameters
     ----------
-    P : control.StateSpace
+    P : control.StateSpace or tuple
         Design plant (controls its last ``ncon`` inputs, measurements its last
-        ``nmeas`` outputs).
+        ``nmeas`` outputs), or its matrices ``(A, B, C, D)``: the controller
+        and the closed loop of the result are then matrices too.
     K_data : sequence of ndarray
         Controller matrices ``(Ak, Bk, Ck, Dk)`` in the units of ``P``.
     nmeas, ncon : int
@@ -245,7 +260,10 @@ def verify_controller(P: control.StateSpace, K_data: Sequence[np.ndarray], nmeas
     if not all(np.all(np.isfinite(M)) for M in K_data):
         rec["failure"] = f"non-finite controller at level {level:.6g}"
         return None
-    K = controller_state_space(*K_data, P, nmeas, ncon)
+    if isinstance(P, tuple):
+        K = tuple(np.asarray(M, dtype=float) for M in K_data)
+    else:
+        K = controller_state_space(*K_data, P, nmeas, ncon)
     t0 = time.perf_counter()
     try:
         CL = design_closed_loop(P, K, nmeas, ncon)
@@ -278,14 +296,12 @@ def verify_controller(P: control.StateSpace, K_data: Sequence[np.ndarray], nmeas
 # --------------------------------------------------------------------------------------
 
 
-def _scaled_loop(CL: control.StateSpace, n_unc: int, beta_ch: np.ndarray, alpha: float) -> control.StateSpace:
-    """``diag(sqrt(beta) I, alpha^-1/2 I) CL diag(beta^-1/2 I, alpha^-1/2 I)``."""
-    B = np.asarray(CL.B, float).copy()
-    C = np.asarray(CL.C, float).copy()
-    D = np.asarray(CL.D, float).copy()
+def _scaled_loop(CL, n_unc: int, beta_ch: np.ndarray, alpha: float) -> tuple[np.ndarray, ...]:
+    """The matrices of ``diag(sqrt(beta) I, alpha^-1/2 I) CL diag(beta^-1/2 I, alpha^-1/2 I)``."""
+    A, B, C, D = model_matrices(CL, "CL")
     win = np.concatenate([1.0 / np.sqrt(beta_ch), np.full(B.shape[1] - n_unc, 1.0 / math.sqrt(alpha))])
     wout = np.concatenate([np.sqrt(beta_ch), np.full(C.shape[0] - n_unc, 1.0 / math.sqrt(alpha))])
-    return control.ss(np.asarray(CL.A, float), B * win[None, :], C * wout[:, None], D * win[None, :] * wout[:, None])
+    return A, B * win[None, :], C * wout[:, None], D * win[None, :] * wout[:, None]
 
 
 def _scaled_norm(CL, n_unc: int, beta_ch, alpha: float, rtol: float = 1e-7) -> float:
@@ -305,8 +321,8 @@ def scaled_small_gain_norm(CL: control.StateSpace, block_sizes: Sequence[int],
 
     Parameters
     ----------
-    CL : control.StateSpace
-        Closed loop, uncertainty channels first.
+    CL : control.StateSpace or tuple
+        Closed loop, uncertainty channels first (or its matrices ``(A, B, C, D)``).
     block_sizes : sequence of int
         Channels of each uncertainty block, in order.
     beta : array_like
@@ -323,7 +339,8 @@ def scaled_small_gain_norm(CL: control.StateSpace, block_sizes: Sequence[int],
     nd = sum(sizes)
     if not alpha > 0:
         raise ValueError(f"alpha must be > 0, got {alpha}")
-    if nd > min(CL.ninputs, CL.noutputs):
+    _, B, C, _ = model_matrices(CL, "CL")
+    if nd > min(B.shape[1], C.shape[0]):
         raise ValueError(f"block_sizes add up to {nd}, more than the closed loop's channels")
     b = np.broadcast_to(np.atleast_1d(np.asarray(beta, dtype=float)), (len(sizes),))
     if np.any(b <= 0):
@@ -338,8 +355,8 @@ def achieved_alpha(CL: control.StateSpace, n_unc: int, beta_ch: ArrayLike, alpha
 
     Parameters
     ----------
-    CL : control.StateSpace
-        Closed loop, the ``n_unc`` uncertainty channels first.
+    CL : control.StateSpace or tuple
+        Closed loop, the ``n_unc`` uncertainty channels first (or its matrices).
     n_unc : int
         Number of uncertainty channels.
     beta_ch : array_like
@@ -357,8 +374,8 @@ def achieved_alpha(CL: control.StateSpace, n_unc: int, beta_ch: ArrayLike, alpha
     nominal : float
         ``||f -> y||_inf`` with ``Delta = 0``.
     """
-    perf = control.ss(np.asarray(CL.A, float), np.asarray(CL.B, float)[:, n_unc:],
-                      np.asarray(CL.C, float)[n_unc:], np.asarray(CL.D, float)[n_unc:, n_unc:])
+    A, B, C, D = model_matrices(CL, "CL")
+    perf = (A, B[:, n_unc:], C[n_unc:], D[n_unc:, n_unc:])
     nominal_perf = hinf_norm(perf, rtol=1e-7)[0]
     lo = max(nominal_perf, 1e-300)
     hi = max(alpha_hint, lo)
@@ -473,13 +490,13 @@ def uncertainty_samples(structure: UncertaintyStructure, n_vertices_max: int, n_
     return vertices, samples
 
 
-def _worst_abscissa(CL: control.StateSpace, n_unc: int, deltas: Sequence[np.ndarray]) -> tuple[float, int]:
+def _worst_abscissa(CL, n_unc: int, deltas: Sequence[np.ndarray]) -> tuple[float, int]:
     """Worst spectral abscissa of the closed loop with each ``Delta`` closed on the first
     channels (all at once, by :func:`~piezofgm.models.interconnect.upper_lft_data`),
     and the number of ill-posed samples (counted as unstable)."""
     if len(deltas) == 0:
         return -math.inf, 0
-    A, B, C, D = (np.asarray(M, float) for M in (CL.A, CL.B, CL.C, CL.D))
+    A, B, C, D = model_matrices(CL, "CL")
     Dm = np.stack([np.asarray(d, dtype=complex) for d in deltas])
     ill = np.linalg.cond(np.eye(n_unc)[None] - Dm @ D[None, :n_unc, :n_unc]) > ILL_POSED_COND
     Dm[ill] = 0.0  # placeholder, reported as unstable below
@@ -495,7 +512,7 @@ def _worst_abscissa(CL: control.StateSpace, n_unc: int, deltas: Sequence[np.ndar
 
 
 def full_model_vertex_abscissa(modal, modes: int, r_omega: float, r_zeta: float,
-                               K: control.StateSpace) -> float:
+                               K) -> float:
     """Worst spectral abscissa of the full-order model under ``K`` over the box vertices.
 
     The first ``modes`` modes of ``modal`` have their frequency and damping
@@ -511,8 +528,9 @@ def full_model_vertex_abscissa(modal, modes: int, r_omega: float, r_zeta: float,
         Number of kept (uncertain) modes, ``>= 1``.
     r_omega, r_zeta : float
         Relative ranges of the kept modes' frequencies and damping ratios.
-    K : control.StateSpace
-        Controller ``v_s -> V`` (positive-feedback convention).
+    K : control.StateSpace or tuple
+        Controller ``v_s -> V`` (positive-feedback convention), or its
+        matrices ``(A, B, C, D)``.
 
     Returns
     -------
@@ -524,13 +542,14 @@ def full_model_vertex_abscissa(modal, modes: int, r_omega: float, r_zeta: float,
         raise ValueError(f"modes must be in 1..{modal.n_modes}, got {modes}")
     om = np.asarray(modal.omega, float)
     ze = np.asarray(modal.zeta, float)
+    K = model_matrices(K, "K")
     worst = -np.inf
     for signs in itertools.product((-1.0, 1.0), repeat=2 * int(modes)):
         dw = np.zeros(om.size)
         dz = np.zeros(om.size)
         dw[:modes] = signs[:modes]
         dz[:modes] = signs[modes:]
-        G = perturbed_state_space(om, ze, modal.b_actuator, modal.b_force, modal.c_output,
-                                  modal.c_sensor, r_omega, r_zeta, dw, dz)
-        worst = max(worst, spectral_abscissa(closed_loop(G, K)))
+        G = perturbed_model(om, ze, modal.b_actuator, modal.b_force, modal.c_output,
+                            modal.c_sensor, r_omega, r_zeta, dw, dz)
+        worst = max(worst, spectral_abscissa(closed_loop_data(G, K)))
     return worst

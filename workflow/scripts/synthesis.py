@@ -5,8 +5,6 @@ import xarray as xr
 import pipeline_io
 from piezofgm.beam.modal import ModalResult
 from piezofgm.io import artifacts
-from piezofgm.io.names import Reduction
-from piezofgm.models.lft import uncertain_model_from_dataset
 from piezofgm.studies.synthesis import infeasible_record, synthesize
 from piezofgm.synthesis import SynthesisError
 
@@ -20,7 +18,7 @@ def main(snakemake):
     if kind == "robust":  # the reduction artifact is an input of the robust designs only
         red = snakemake.input.reduction
         red = red if isinstance(red, str) else red[0]
-        uncertain = uncertain_model_from_dataset(xr.load_dataset(red), Reduction.UNCERTAIN_MODEL)
+        uncertain = xr.load_dataset(red)
     try:
         ds = synthesize(kind, modal, uncertain, params, log=log)
     except SynthesisError as exc:

@@ -12,7 +12,6 @@ from __future__ import annotations
 import logging
 from collections.abc import Mapping
 
-import control
 import numpy as np
 import xarray as xr
 from numpy.typing import ArrayLike, NDArray
@@ -22,7 +21,14 @@ from piezofgm.io.names import ClosedLoop as CL
 from piezofgm.io.names import Synthesis
 from piezofgm.models.metrics import peak, settling_time
 from piezofgm.models.simulation import cut_divergent, frequency_samples, impulse_samples
-from piezofgm.models.statespace import closed_loop, modal_state_space, spectral_abscissa, statespace_from_dataset
+from piezofgm.models.statespace import (
+    INPUTS,
+    closed_loop_data,
+    matrices_from_dataset,
+    modal_model,
+    model_matrices,
+    spectral_abscissa,
+)
 
 __all__ = ["closed_loop_responses", "band_edges", "DIVERGENCE_FACTOR"]
 
@@ -64,7 +70,7 @@ def _responses(G: Mapping, K: Mapping, modal: ModalResult, t, w, w_ext, impulse:
     edges = band_edges(modal.omega, w_ext[0], w_ext[-1])
     for a, mname in enumerate(MODELS):
         Gm = G[mname]
-        i_f = list(Gm.input_labels).index("f")
+        i_f = INPUTS.index("f")
         for b, cname in enumerate(CONTROLLERS):
             if cname == "open_loop":
                 sys = Gm
@@ -75,7 +81,7 @@ def _responses(G: Mapping, K: Mapping, modal: ModalResult, t, w, w_ext, impulse:
                 Fe = frequency_samples(sys, w_ext)[0, i_f]
                 out["Tv"][a, b] = 0.0
             else:
-                sys = closed_loop(Gm, K[cname])
+                sys = closed_loop_data(Gm, K[cname])
                 with np.errstate(all="ignore"):
                     r = impulse_samples(sys, t, input=0, magnitude=impulse)
                 y[a, b], V[a, b] = r[0], r[1]
@@ -103,7 +109,7 @@ def _responses(G: Mapping, K: Mapping, modal: ModalResult, t, w, w_ext, impulse:
 
 def closed_loop_responses(
     modal: ModalResult | xr.Dataset,
-    controllers: Mapping[str, control.StateSpace | xr.Dataset],
+    controllers: Mapping[str, tuple | xr.Dataset],
     *,
     modes: int,
     t_end: float,
@@ -120,10 +126,10 @@ def closed_loop_responses(
     ----------
     modal : ModalResult or xarray.Dataset
         The modal data (or the modal stage's dataset).
-    controllers : mapping of str to control.StateSpace or xarray.Dataset
+    controllers : mapping of str to (A, B, C, D), control.StateSpace or xarray.Dataset
         ``"nominal"`` and ``"robust"``: controllers from the sensor voltage
-        to the actuator voltage (:func:`piezofgm.models.statespace.closed_loop`),
-        or the synthesis stage's datasets holding them.
+        to the actuator voltage (:func:`piezofgm.models.statespace.closed_loop_data`),
+        as matrices or models, or the synthesis stage's datasets holding them.
     modes : int
         Modes of the reduced (design) model.
     t_end, dt : float
@@ -145,9 +151,8 @@ def closed_loop_responses(
 
     Examples
     --------
-    >>> import control
     >>> from piezofgm.studies.modal import modal_database
-    >>> K0 = control.ss([], [], [], [[0.0]])
+    >>> K0 = ([], [], [], [[0.0]])      # the matrices (A, B, C, D) of the static gain 0
     >>> ds = closed_loop_responses(modal_database({"beam": {"elements": 4}}, 1.0),
     ...                            {"nominal": K0, "robust": K0}, modes=2, t_end=0.1, dt=1e-3,
     ...                            w_min=1.0, w_max=1e3, w_points=50, settling_band=0.02, impulse=1.0)
@@ -159,12 +164,12 @@ def closed_loop_responses(
     missing = [c for c in CONTROLLERS[1:] if c not in controllers]
     if missing:
         raise ValueError(f"controllers: missing {missing} (need {list(CONTROLLERS[1:])})")
-    controllers = {c: statespace_from_dataset(K, Synthesis.CONTROLLER) if isinstance(K, xr.Dataset) else K
-                   for c, K in controllers.items()}
+    controllers = {c: matrices_from_dataset(K, Synthesis.CONTROLLER) if isinstance(K, xr.Dataset)
+                   else model_matrices(K, c) for c, K in controllers.items()}
     n = float(modal.n)
     case = f"stage closedloop, n = {n:g}"
     modes = int(modes)
-    G = {"reduced": modal_state_space(modal, modes), "full": modal_state_space(modal)}
+    G = {"reduced": modal_model(modal, modes), "full": modal_model(modal)}
     t, w, w_ext = _grids(modal, t_end, dt, w_min, w_max, w_points)
     r = _responses(G, controllers, modal, t, w, w_ext, float(impulse), case)
     stable = (r["absc"] < 0).astype(np.int8)

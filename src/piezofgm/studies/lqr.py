@@ -19,7 +19,6 @@ from __future__ import annotations
 import logging
 from typing import Any, Callable, Mapping
 
-import control
 import numpy as np
 import xarray as xr
 from numpy.typing import NDArray
@@ -28,7 +27,7 @@ from piezofgm.beam.modal import ModalData, ModalResult
 from piezofgm.io import artifacts
 from piezofgm.io.names import Lqr
 from piezofgm.models import metrics, simulation
-from piezofgm.models.statespace import statespace_to_dataset
+from piezofgm.models.statespace import matrices_to_dataset
 from piezofgm.robustness import montecarlo as mc
 from piezofgm.synthesis import lqr as lq
 
@@ -200,12 +199,12 @@ def _gain(red: ModalData, R: float, lp: Mapping) -> NDArray:
 
 
 def _designs(red: ModalData, weights: Mapping[str, float], lp: Mapping,
-             case: str) -> dict[str, NDArray | control.StateSpace]:
-    """LQR gain and LQG controller of each weight."""
-    controllers: dict[str, NDArray | control.StateSpace] = {}
+             case: str) -> dict[str, NDArray | tuple]:
+    """LQR gain and LQG controller (its matrices) of each weight."""
+    controllers: dict[str, NDArray | tuple] = {}
     for label, R in weights.items():
         K = _gain(red, R, lp)
-        Kq, obs_poles = lq.modal_lqg(red.omega, red.zeta, red.b_actuator, red.b_force, red.c_sensor, K,
+        Kq, obs_poles = lq.modal_lqg_matrices(red.omega, red.zeta, red.b_actuator, red.b_force, red.c_sensor, K,
                                      process_noise=float(lp["observer"]["process_noise"]),
                                      sensor_noise=float(lp["observer"]["sensor_noise"]))
         if not np.all(obs_poles.real < 0):
@@ -274,7 +273,8 @@ def _dataset(full: _FullModel, y_rob: NDArray, targets: tuple[float, float, floa
     }
     ds = xr.Dataset(data, coords=coords)
     for lb in labels:
-        ds = xr.merge([ds, statespace_to_dataset(controllers[f"lqg_{lb}"], f"Klqg_{lb}")], combine_attrs="override")
+        ds = xr.merge([ds, matrices_to_dataset(*controllers[f"lqg_{lb}"], f"Klqg_{lb}", inputs=lq.LQG_INPUTS,
+                                               outputs=lq.LQG_OUTPUTS)], combine_attrs="override")
     return ds
 
 
@@ -324,8 +324,9 @@ def matched_impulse(modal: ModalResult, controller, peak_voltage: float, *, t: N
     ----------
     modal : ModalResult
         The case (full-order model).
-    controller : ndarray or control.StateSpace
-        An LQR gain on the reduced modal state or a dynamic controller, as
+    controller : ndarray, tuple or control.StateSpace
+        An LQR gain on the reduced modal state or a dynamic controller (its
+        matrices ``(A, B, C, D)`` or the model), as
         :func:`piezofgm.robustness.montecarlo.close_loops` takes.
     peak_voltage : float
         Target peak ``|V|`` (V).
@@ -376,7 +377,7 @@ def recorded_impulse(ds: xr.Dataset) -> float:
     return float(ds[Lqr.IMPULSE])
 
 
-def compare_lqr(modal: ModalResult, robust: control.StateSpace | NDArray, params: Mapping[str, Any],
+def compare_lqr(modal: ModalResult, robust: tuple | NDArray, params: Mapping[str, Any],
                 *, log: logging.Logger | None = None) -> xr.Dataset:
     """LQR and LQG designs of one case and their nominal responses on the full-order model.
 
@@ -384,9 +385,10 @@ def compare_lqr(modal: ModalResult, robust: control.StateSpace | NDArray, params
     ----------
     modal : ModalResult
         Modal data of the case (the full-order model).
-    robust : control.StateSpace or ndarray
+    robust : tuple, control.StateSpace or ndarray
         The robust H-infinity controller of the case (``v_s -> V``,
-        positive feedback; or a state-feedback gain, as
+        positive feedback: its matrices ``(A, B, C, D)`` or the model; or a
+        state-feedback gain, as
         :func:`piezofgm.robustness.montecarlo.close_loops` takes): its
         settling time and peak voltage are the targets of the matched
         weights, and its response is the first row of the responses.
@@ -423,7 +425,7 @@ def compare_lqr(modal: ModalResult, robust: control.StateSpace | NDArray, params
     >>> import piezofgm
     >>> from piezofgm.studies.lqr import compare_lqr
     >>> modal = piezofgm.modal_analysis({"beam": {"elements": 8}}, 2.0)
-    >>> K = control.ss([[-1.0]], [[1.0]], [[0.0]], [[0.0]])   # V = 0: the open loop
+    >>> K = ([[-1.0]], [[1.0]], [[0.0]], [[0.0]])   # (A, B, C, D) of V = 0: the open loop
     >>> params = {"lqr": {"selection": "given", "R": [1e-4], "Q": "modal_energy", "q_scale": 1.0,
     ...                   "observer": {"process_noise": 1.0, "sensor_noise": 1e-6}},
     ...           "simulation": {"t_end": 5.0, "dt": 0.05, "settling_band": 0.02},

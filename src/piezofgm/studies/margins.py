@@ -14,7 +14,6 @@ from __future__ import annotations
 import logging
 from typing import Any, Mapping
 
-import control
 import numpy as np
 import xarray as xr
 
@@ -22,8 +21,8 @@ from piezofgm.beam.modal import ModalResult
 from piezofgm.io import artifacts
 from piezofgm.io.names import Margins as MG
 from piezofgm.io.names import Reduction
-from piezofgm.models.lft import uncertain_model_from_dataset
-from piezofgm.models.statespace import modal_state_space
+from piezofgm.models.lft import structure_from_dataset
+from piezofgm.models.statespace import matrices_from_dataset, modal_model
 from piezofgm.robustness import margins as mg
 from piezofgm.robustness import mu
 
@@ -86,11 +85,12 @@ def check_consistent(case: str, controller: str, margin: float, destab: float) -
                            f"loop, below the guaranteed margin {margin:.8g}: the guarantee is contradicted")
 
 
-def _without_residual(M, q: int):
-    """``M`` with no feedthrough from ``[V, f]`` to ``[y, v_s]`` (its uncertainty channels unchanged)."""
-    D = np.array(M.D, dtype=float)
+def _without_residual(M: tuple, q: int) -> tuple:
+    """``M`` (matrices) with no feedthrough from ``[V, f]`` to ``[y, v_s]`` (its uncertainty channels unchanged)."""
+    A, B, C, D = M
+    D = np.array(D, dtype=float)
     D[q:, q:] = 0.0
-    return control.ss(M.A, M.B, M.C, D)
+    return A, B, C, D
 
 
 def stability_margins(modal: ModalResult, reduction: xr.Dataset, controllers: Mapping[str, Any],
@@ -106,8 +106,9 @@ def stability_margins(modal: ModalResult, reduction: xr.Dataset, controllers: Ma
         The reduction stage's artifact: the uncertain model ``M`` (its real
         modal blocks are used) with the box ranges in the attributes of ``M_A``.
     controllers : mapping
-        ``name -> controller``: a :class:`control.StateSpace` (output feedback)
-        or an ndarray gain (state feedback ``V = -K x_r``).
+        ``name -> controller``: the matrices ``(A, B, C, D)`` of an output
+        feedback (or its :class:`control.StateSpace`) or an ndarray gain
+        (state feedback ``V = -K x_r``).
     params : mapping
         ``margin`` (section ``montecarlo.margin``: ``grid_points``,
         ``epsilon``, ``search_samples``), ``seed``, ``modes``, ``w_min``,
@@ -132,7 +133,7 @@ def stability_margins(modal: ModalResult, reduction: xr.Dataset, controllers: Ma
 
     Examples
     --------
-    >>> import numpy as np, xarray as xr, control, piezofgm
+    >>> import numpy as np, xarray as xr, piezofgm
     >>> from piezofgm.models.lft import modal_lft_from_result, uncertain_model_to_dataset
     >>> from piezofgm.studies.margins import stability_margins
     >>> modal = piezofgm.modal_analysis({"beam": {"elements": 8}}, 2.0)
@@ -148,26 +149,26 @@ def stability_margins(modal: ModalResult, reduction: xr.Dataset, controllers: Ma
     n = float(modal.n)
     case = f"stage margins, n = {n:g}"
     mp, modes = params["margin"], int(params["modes"])
-    unc = uncertain_model_from_dataset(reduction, Reduction.UNCERTAIN_MODEL)
+    M = matrices_from_dataset(reduction, Reduction.UNCERTAIN_MODEL)
     attrs = reduction[f"{Reduction.UNCERTAIN_MODEL}_A"].attrs
     r_omega = float(attrs.get(Reduction.R_OMEGA_ATTR, np.nan))
     r_zeta = float(attrs.get(Reduction.R_ZETA_ATTR, np.nan))
-    Mr, blocks = mg.real_blocks_model(unc)
+    Mr, blocks = mg.real_blocks_data(M, structure_from_dataset(reduction, Reduction.UNCERTAIN_MODEL))
     # The loop is the kept modes of M plus the truncated modes (``extra``) exactly: a static
     # residual of the truncated modes in M's feedthrough (reduction.error_bound.kind =
     # static_corrected) is part of ``extra`` already, and is dropped here.
     Mr = _without_residual(Mr, blocks.n_channels)
     q, block_names = blocks.n_channels, blocks.names
-    extra = modal_state_space(modal, list(range(modes, modal.n_modes))) if modal.n_modes > modes else None
+    extra = modal_model(modal, list(range(modes, modal.n_modes))) if modal.n_modes > modes else None
     w = np.geomspace(float(params["w_min"]), float(params["w_max"]), int(mp["grid_points"]))
     k_max = 0.99 / max(r_omega, r_zeta)
     data, coords, rows = {}, {}, []
     for c, K in controllers.items():
         if isinstance(K, np.ndarray):
-            cl = mg.uncertain_closed_loop(Mr, q, extra=extra, state_feedback=K)
+            cl = mg.uncertain_closed_loop_data(Mr, q, extra=extra, state_feedback=K)
         else:
-            cl = mg.uncertain_closed_loop(Mr, q, K, extra=extra)
-        absc = float(np.linalg.eigvals(np.asarray(cl.A)).real.max())
+            cl = mg.uncertain_closed_loop_data(Mr, q, K, extra=extra)
+        absc = float(np.linalg.eigvals(cl[0]).real.max())
         r = _margin_of(cl, blocks, w, mp, int(params["seed"]), k_max, absc, log, f"{case}, {c}")
         r.update(absc=absc)
         if absc < 0:

@@ -136,8 +136,8 @@ def monte_carlo(modal: ModalResult, controllers: Mapping[str, Any], params: Mapp
         Modal data of the case (the nominal full-order model).
     controllers : mapping
         ``name -> controller`` in the order of the artifact's ``controller``
-        coordinate: ``None`` (open loop), a :class:`control.StateSpace`
-        (output feedback ``V = K v_s``) or a 1-D gain (state feedback
+        coordinate: ``None`` (open loop), the matrices ``(A, B, C, D)`` of an
+        output feedback ``V = K v_s`` (or its :class:`control.StateSpace`) or a 1-D gain (state feedback
         ``V = -K x_r``), see :func:`piezofgm.robustness.montecarlo.close_loops`.
     params : mapping
         ``montecarlo`` (section ``montecarlo`` without ``margin``: ``samples``,

@@ -6,7 +6,8 @@ modal model in which the modes above the design model's (modes
 ``reduction.modes + 1`` and up, i.e. 3 and up with two kept modes) all have
 one damping ratio ``zeta_h``; the kept modes ``1..reduction.modes`` keep the
 damping ratios of the modal artifact. The closed loop
-(:func:`piezofgm.models.statespace.closed_loop`) is stable when its spectral
+(:func:`piezofgm.models.statespace.closed_loop_data`, on the matrices of the
+models) is stable when its spectral
 abscissa is negative. The critical ratio is where that changes:
 
 1. the closed loop is checked on :data:`SCAN_POINTS` log-spaced ratios of
@@ -27,23 +28,28 @@ The thresholds are fixed here in advance, not from the results.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable, Mapping
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
-import json
-
-import control
 import numpy as np
 import xarray as xr
-from matplotlib.figure import Figure
 
 from piezofgm.beam.modal import ModalData, ModalResult
 from piezofgm.io.names import Stability as ST
 from piezofgm.io.names import Synthesis
-from piezofgm.models.statespace import closed_loop, modal_state_space, spectral_abscissa, statespace_from_dataset
-from piezofgm.plotting import apply_style
-from piezofgm.plotting.assumptions import plot_stability_boundary
-from piezofgm.synthesis.lqr import controllers_from_dataset
+from piezofgm.models.statespace import (
+    closed_loop_data,
+    matrices_from_dataset,
+    modal_model,
+    model_matrices,
+    spectral_abscissa,
+)
+from piezofgm.synthesis.lqr import controller_matrices_from_dataset
+
+if TYPE_CHECKING:  # the figure's modules load when it is drawn: the stability stage draws nothing
+    from matplotlib.figure import Figure
 
 __all__ = ["RATIO_LOW", "RATIO_HIGH", "SCAN_POINTS", "RTOL", "with_higher_damping", "closed_loop_stable",
            "critical_ratio", "stability_boundary", "group_labels", "stability_figure",
@@ -73,20 +79,21 @@ def with_higher_damping(modal: ModalData, ratio: float, kept: int) -> ModalData:
     return replace(modal, zeta=zeta)
 
 
-def closed_loop_stable(modal: ModalData, K: control.StateSpace, ratio: float, kept: int) -> bool:
+def closed_loop_stable(modal: ModalData, K, ratio: float, kept: int) -> bool:
     """Whether ``K`` stabilises the full model with ``ratio`` on the modes above ``kept``.
+
+    ``K`` is the controller's matrices ``(A, B, C, D)`` (or a :class:`control.StateSpace`).
 
     Examples
     --------
     Without control, an undamped mode is not asymptotically stable.
 
-    >>> import control
     >>> d = ModalData([1.0], [0.0], [1.0], [1.0], [1.0], [1.0])
-    >>> closed_loop_stable(d, control.ss([], [], [], [[0.0]]), 0.0, 0)
+    >>> closed_loop_stable(d, ([], [], [], [[0.0]]), 0.0, 0)
     False
     """
-    G = modal_state_space(with_higher_damping(modal, ratio, kept))
-    return spectral_abscissa(closed_loop(G, K)) < 0.0
+    G = modal_model(with_higher_damping(modal, ratio, kept))
+    return spectral_abscissa(closed_loop_data(G, model_matrices(K, "K"))) < 0.0
 
 
 def critical_ratio(stable: Callable[[float], bool], *, low: float = RATIO_LOW, high: float = RATIO_HIGH,
@@ -136,16 +143,16 @@ def critical_ratio(stable: Callable[[float], bool], *, low: float = RATIO_LOW, h
     return {**out, "critical": hi, "bracket_low": lo, "bracket_high": hi}
 
 
-def _controllers(nominal, robust, lqr: xr.Dataset | None) -> dict[str, control.StateSpace]:
-    out = {c: statespace_from_dataset(K, Synthesis.CONTROLLER) if isinstance(K, xr.Dataset) else K
+def _controllers(nominal, robust, lqr: xr.Dataset | None) -> dict[str, tuple]:
+    out = {c: matrices_from_dataset(K, Synthesis.CONTROLLER) if isinstance(K, xr.Dataset) else model_matrices(K, c)
            for c, K in (("nominal", nominal), ("robust", robust))}
     if lqr is not None:
-        out.update({c: K for c, K in controllers_from_dataset(lqr).items() if c.startswith("lqg_")})
+        out.update({c: K for c, K in controller_matrices_from_dataset(lqr).items() if c.startswith("lqg_")})
     return out
 
 
-def stability_boundary(modal: ModalResult | xr.Dataset, nominal: control.StateSpace | xr.Dataset,
-                       robust: control.StateSpace | xr.Dataset, lqr: xr.Dataset | None = None, *,
+def stability_boundary(modal: ModalResult | xr.Dataset, nominal: tuple | xr.Dataset,
+                       robust: tuple | xr.Dataset, lqr: xr.Dataset | None = None, *,
                        modes: int, effort_weight: float) -> xr.Dataset:
     """Per controller, the damping ratio of the higher modes below which the full-model loop is unstable.
 
@@ -153,8 +160,9 @@ def stability_boundary(modal: ModalResult | xr.Dataset, nominal: control.StateSp
     ----------
     modal : ModalResult or xarray.Dataset
         The case's modal data (the full-order model; the modal stage's dataset).
-    nominal, robust : control.StateSpace or xarray.Dataset
-        The H-infinity controllers (the synthesis stage's datasets).
+    nominal, robust : xarray.Dataset, (A, B, C, D) or control.StateSpace
+        The H-infinity controllers (the synthesis stage's datasets, or the
+        controllers' matrices).
     lqr : xarray.Dataset, optional
         The LQR comparison's dataset: its LQG designs (``lqg_<label>``) are checked too.
     modes : int
@@ -177,11 +185,10 @@ def stability_boundary(modal: ModalResult | xr.Dataset, nominal: control.StateSp
 
     Examples
     --------
-    >>> import control
     >>> from piezofgm.beam.modal import ModalResult
     >>> d = ModalResult(omega=[1.0, 3.0], zeta=[0.1, 0.01], b_actuator=[1.0, 1.0], b_force=[1.0, 1.0],
     ...                 c_output=[1.0, 1.0], c_sensor=[1.0, 1.0], n=2.0, piezo=True)
-    >>> K0 = control.ss([], [], [], [[0.0]])    # no control: stable for any ratio > 0
+    >>> K0 = ([], [], [], [[0.0]])    # no control (the matrices of a zero gain): stable for any ratio > 0
     >>> ds = stability_boundary(d, K0, K0, modes=1, effort_weight=1e-8)
     >>> float(ds.critical_damping_ratio.sel(controller="robust")), int(ds.stable_at_low.sel(controller="robust"))
     (0.0, 1)
@@ -195,8 +202,8 @@ def stability_boundary(modal: ModalResult | xr.Dataset, nominal: control.StateSp
     Ks = _controllers(nominal, robust, lqr)
     names = list(Ks)
     res = {c: critical_ratio(lambda z, K=K: closed_loop_stable(modal, K, z, kept)) for c, K in Ks.items()}
-    G = modal_state_space(modal)
-    design = [int(spectral_abscissa(closed_loop(G, Ks[c])) < 0) for c in names]
+    G = modal_model(modal)
+    design = [int(spectral_abscissa(closed_loop_data(G, Ks[c])) < 0) for c in names]
 
     def col(key, dtype=float):
         return np.array([res[c][key] for c in names], dtype=dtype)
@@ -269,16 +276,18 @@ def stability_figure(boundaries: Mapping[str, xr.Dataset], overrides: Mapping[st
 
     Examples
     --------
-    >>> import control
     >>> from piezofgm.beam.modal import ModalResult
     >>> d = ModalResult(omega=[1.0, 3.0], zeta=[0.1, 0.01], b_actuator=[1.0, 1.0], b_force=[1.0, 1.0],
     ...                 c_output=[1.0, 1.0], c_sensor=[1.0, 1.0], n=2.0, piezo=True)
-    >>> K0 = control.ss([], [], [], [[0.0]])
+    >>> K0 = ([], [], [], [[0.0]])
     >>> ds = stability_boundary(d, K0, K0, modes=1, effort_weight=1e-8)
     >>> fig = stability_figure({"paper": ds}, {"paper": {}, "s": {"x": 1}}, no_controller={"s": 1e-8})
     >>> [ax.get_title() for ax in fig.axes]
     ['nominal', 'robust']
     """
+    from piezofgm.plotting import apply_style
+    from piezofgm.plotting.assumptions import plot_stability_boundary
+
     apply_style(style)
     no_controller = dict(no_controller or {})
     labels = group_labels({s: overrides[s] for s in [*boundaries, *no_controller]})

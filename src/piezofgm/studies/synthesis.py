@@ -28,25 +28,26 @@ import logging
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
-import control
 import numpy as np
 import xarray as xr
 
 from piezofgm.beam.modal import ModalResult
 from piezofgm.io import artifacts
-from piezofgm.io.names import Synthesis
-from piezofgm.models.hinfnorm import hinf_norm
-from piezofgm.models.lft import UncertainModel
+from piezofgm.io.names import Reduction, Synthesis
+from piezofgm.models.hinfnorm import hinf_norm_data
+from piezofgm.models.lft import UncertainModel, structure_from_dataset
 from piezofgm.models.statespace import (
-    closed_loop,
-    modal_state_space,
-    nominal_plant,
-    robust_plant,
+    closed_loop_data,
+    matrices_from_dataset,
+    matrices_to_dataset,
+    modal_model,
+    model_matrices,
+    plant_data,
     spectral_abscissa,
-    statespace_to_dataset,
 )
+from piezofgm.models.uncertainty import UncertaintyStructure
 from piezofgm.studies.synthesis_records import KINDS, infeasible_record, is_feasible
-from piezofgm.synthesis import SynthesisError, hinfsyn_lmi, robust_hinfsyn_lmi
+from piezofgm.synthesis import SynthesisError, hinfsyn_lmi_data, robust_hinfsyn_lmi_data
 from piezofgm.synthesis.verification import full_model_vertex_abscissa, scaled_small_gain_norm
 
 __all__ = ["KINDS", "LOOP_GAIN_FLOOR", "ZERO_GAIN", "synthesize", "infeasible_record", "is_feasible", "zero_channels"]
@@ -57,10 +58,10 @@ _LOG = logging.getLogger("piezofgm.stage")
 
 @dataclass
 class _Design:
-    """A synthesised controller with what the synthesis routine reported."""
+    """A synthesised controller (its matrices) with what the synthesis routine reported."""
 
-    K: control.StateSpace
-    CL: control.StateSpace
+    K: tuple
+    CL: tuple
     gamma: float
     info: dict
     beta: float = float("nan")
@@ -141,39 +142,66 @@ def zero_channels(modal: ModalResult, modes: int) -> list[str]:
     return out
 
 
-def _design(kind: str, G_red: control.StateSpace, unc: UncertainModel | None, params: Mapping) -> _Design:
-    """Run the synthesis routine of ``kind`` on the reduced model."""
+@dataclass
+class _Uncertain:
+    """The uncertain reduced model as the synthesis reads it: matrices, signal names, blocks."""
+
+    M: tuple
+    inputs: list
+    outputs: list
+    structure: UncertaintyStructure
+
+    @property
+    def n_delta(self) -> int:
+        return self.structure.n_channels
+
+
+def _uncertain(uncertain: UncertainModel | xr.Dataset) -> _Uncertain:
+    """The matrices, signal names and blocks of an :class:`UncertainModel` or of the reduction artifact."""
+    if isinstance(uncertain, xr.Dataset):
+        name = Reduction.UNCERTAIN_MODEL
+        return _Uncertain(matrices_from_dataset(uncertain, name),
+                          [str(s) for s in uncertain[f"{name}_input"].values],
+                          [str(s) for s in uncertain[f"{name}_output"].values],
+                          structure_from_dataset(uncertain, name))
+    M = uncertain.M
+    return _Uncertain(model_matrices(M, "M"), list(M.input_labels), list(M.output_labels), uncertain.structure)
+
+
+def _design(kind: str, G_red: tuple, unc: _Uncertain | None, params: Mapping) -> _Design:
+    """Run the synthesis routine of ``kind`` on the reduced model (its matrices)."""
     rho, nu = float(params["effort_weight"]), float(params["noise_weight"])
     opts = dict(backoff=float(params["backoff"]), tol=float(params["tolerance"]))
     if kind == "nominal":
-        P = nominal_plant(G_red, rho, nu)
-        return _Design(*hinfsyn_lmi(P, 1, 1, **opts))
+        P = plant_data(*G_red, 0, rho, nu, name="nominal_plant")
+        return _Design(*hinfsyn_lmi_data(*P, 1, 1, **opts))
     rp = params["robust"]
-    P = robust_plant(unc.M, unc.n_delta, rho, nu)
-    K, CL, gamma, info = robust_hinfsyn_lmi(
-        P, 1, 1, unc.structure, multiplier=rp["multiplier"], beta_grid=int(rp["beta_points"]),
+    P = plant_data(*unc.M, unc.n_delta, rho, nu, inputs=unc.inputs, outputs=unc.outputs, name="robust_plant")
+    K, CL, gamma, info = robust_hinfsyn_lmi_data(
+        *P, 1, 1, unc.structure, multiplier=rp["multiplier"], beta_grid=int(rp["beta_points"]),
         n_samples=int(rp["samples"]), **opts)
     b = np.atleast_1d(np.asarray(info.get("beta", np.nan), dtype=float))
     beta = float(b[0]) if b.size == 1 or np.allclose(b, b[0]) else float("nan")
     return _Design(K, CL, gamma, info, beta, b)
 
 
-def _accept(kind: str, d: _Design, modal: ModalResult, unc: UncertainModel | None, params: Mapping,
+def _accept(kind: str, d: _Design, modal: ModalResult, unc: _Uncertain | None, params: Mapping,
             case: str, log: logging.Logger) -> None:
     """Independent checks of the controller on the beam models; fills ``d.checks``."""
     modes = int(params["modes"])
     c = d.checks
-    c["absc_red"] = spectral_abscissa(closed_loop(modal_state_space(modal, modes), d.K))
-    c["absc_full"] = spectral_abscissa(closed_loop(modal_state_space(modal), d.K))
+    c["absc_red"] = spectral_abscissa(closed_loop_data(modal_model(modal, modes), d.K))
+    c["absc_full"] = spectral_abscissa(closed_loop_data(modal_model(modal), d.K))
     c["absc_cl"] = spectral_abscissa(d.CL)
     if kind == "nominal":
-        c["norm"], c["w_peak"] = hinf_norm(d.CL)
+        c["norm"], c["w_peak"] = hinf_norm_data(*d.CL)
         c["scaled"] = float("nan")
     else:
         # nominal performance (Delta = 0): the f, n -> y, z_V part of CL, and the
         # scaled small-gain norm diag(sqrt(beta), alpha^-1/2) CL diag(beta^-1/2, alpha^-1/2)
         nd = unc.n_delta
-        c["norm"], c["w_peak"] = hinf_norm(d.CL[nd:, nd:])
+        A, B, C, D = d.CL
+        c["norm"], c["w_peak"] = hinf_norm_data(A, B[:, nd:], C[nd:], D[nd:, nd:])
         c["scaled"] = scaled = scaled_small_gain_norm(d.CL, unc.structure.sizes, d.beta_block, d.gamma)
         log.info("%s: nominal performance %.6g, scaled small-gain norm %.6g (<= 1 + tol required)",
                  case, c["norm"], scaled)
@@ -199,7 +227,7 @@ def _accept(kind: str, d: _Design, modal: ModalResult, unc: UncertainModel | Non
                                  f"vertex of the parameter box (spectral abscissa {worst:.4g})")
 
 
-def _dataset(kind: str, d: _Design, n: float, unc: UncertainModel | None, params: Mapping) -> xr.Dataset:
+def _dataset(kind: str, d: _Design, n: float, unc: _Uncertain | None, params: Mapping) -> xr.Dataset:
     """The controller artifact: the controller, its figures of merit and the checks."""
     c = d.checks
 
@@ -236,14 +264,15 @@ def _dataset(kind: str, d: _Design, n: float, unc: UncertainModel | None, params
                             {"units": "1", "long_name": "S-procedure multiplier of each uncertainty block"})
         ds = ds.assign_coords(block=("block", np.array(unc.structure.names, dtype=str),
                                      {"units": "1", "long_name": "uncertainty block"}))
-    ds = xr.merge([ds, statespace_to_dataset(d.K, "K")], combine_attrs="override")
+    # the controller reads the measurement and drives the control (the plant's last output and input)
+    ds = xr.merge([ds, matrices_to_dataset(*d.K, "K", inputs=["v_meas"], outputs=["V"])], combine_attrs="override")
     ds.attrs["synthesis_info"] = json.dumps(_scalars(d.info), sort_keys=True)
     ds.attrs["kind"] = kind
     ds.attrs["synthesis_method"] = str(d.info.get("method", "lmi"))
     return ds
 
 
-def synthesize(kind: str, modal: ModalResult, uncertain: UncertainModel | None, params: Mapping[str, Any],
+def synthesize(kind: str, modal: ModalResult, uncertain: UncertainModel | xr.Dataset | None, params: Mapping[str, Any],
                *, log: logging.Logger | None = None) -> xr.Dataset:
     """Design, verify and describe the H-infinity controller of one case.
 
@@ -253,10 +282,10 @@ def synthesize(kind: str, modal: ModalResult, uncertain: UncertainModel | None, 
         The design: nominal (reduced model) or robust (uncertain reduced model).
     modal : ModalResult
         Modal data of the case (the full-order model).
-    uncertain : UncertainModel or None
-        The uncertain reduced model with its truncation weights (the
-        ``reduction`` stage's model); required for ``robust``, unused for
-        ``nominal``.
+    uncertain : UncertainModel, xarray.Dataset or None
+        The uncertain reduced model with its truncation weights: the
+        ``reduction`` stage's artifact (its model ``M``, read as matrices) or
+        the model itself; required for ``robust``, unused for ``nominal``.
     params : mapping
         ``modes`` (reduced modes), ``effort_weight``, ``noise_weight``,
         ``backoff``, ``tolerance`` (section ``control``); for ``robust`` also
@@ -270,7 +299,7 @@ def synthesize(kind: str, modal: ModalResult, uncertain: UncertainModel | None, 
     -------
     xarray.Dataset
         The controller as ``K_A, K_B, K_C, K_D``
-        (:func:`~piezofgm.models.statespace.statespace_to_dataset`), the
+        (:func:`~piezofgm.models.statespace.matrices_to_dataset`), the
         achieved level ``gamma`` and its recomputation, the spectral
         abscissas on the design, reduced and full models, and (robust) the
         multipliers ``beta_block`` and the worst vertex abscissa; every
@@ -305,7 +334,7 @@ def synthesize(kind: str, modal: ModalResult, uncertain: UncertainModel | None, 
         raise ValueError("kind 'robust' needs the uncertain reduced model (argument uncertain)")
     log = _LOG if log is None else log
     case = f"stage synthesis, kind {kind}, n = {modal.n:g}"
-    unc = uncertain if kind == "robust" else None
+    unc = _uncertain(uncertain) if kind == "robust" else None
     zero = zero_channels(modal, int(params["modes"]))
     if zero:
         raise ValueError(f"{case}: the reduced model's {' and '.join(zero)} "
@@ -313,7 +342,7 @@ def synthesize(kind: str, modal: ModalResult, uncertain: UncertainModel | None, 
                          "no H-infinity level of this plant means anything; check loads.*_position, "
                          "beam.boundary and piezo (piezofgm check-config)")
     try:
-        d = _design(kind, modal_state_space(modal, int(params["modes"])), unc, params)
+        d = _design(kind, modal_model(modal, int(params["modes"])), unc, params)
     except SynthesisError as exc:
         raise SynthesisError(f"{case}: {exc}", outcome=exc.outcome, certificate=exc.certificate,
                              solve_counts=exc.solve_counts) from exc

@@ -24,7 +24,7 @@ import xarray as xr
 from piezofgm.beam.modal import modal_analysis
 from piezofgm.io.names import ClosedLoop as CL
 from piezofgm.io.names import Synthesis
-from piezofgm.models.statespace import statespace_from_dataset
+from piezofgm.models.statespace import matrices_from_dataset
 from piezofgm.studies.closedloop import closed_loop_responses
 from piezofgm.studies.synthesis import synthesize
 
@@ -89,7 +89,7 @@ def thickness_comparison(physics: Mapping[str, Any], thicknesses: Sequence[float
         case = f"stage thickness, n = {float(n):g}, piezo.thickness = {float(t):g} m"
         modal = modal_analysis(cfg, float(n))
         try:
-            K = statespace_from_dataset(synthesize("nominal", modal, None, synthesis, log=log), Synthesis.CONTROLLER)
+            K = matrices_from_dataset(synthesize("nominal", modal, None, synthesis, log=log), Synthesis.CONTROLLER)
         except Exception as exc:
             raise type(exc)(f"{case}: {exc}") from exc
         cl = closed_loop_responses(modal, {"nominal": K, "robust": K}, modes=int(synthesis["modes"]), **responses)

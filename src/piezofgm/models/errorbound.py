@@ -50,9 +50,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
 
+from piezofgm.models.statespace import INPUTS, OUTPUTS
+
 __all__ = [
     "ErrorBoundFit",
     "weight_state_space",
+    "weight_matrices",
     "weight_magnitude",
     "min_gain",
     "fit_error_bound",
@@ -63,6 +66,7 @@ __all__ = [
     "KINDS",
     "static_residual",
     "static_correction",
+    "static_correction_data",
     "paper_channel_scale",
     "bound_holds",
 ]
@@ -109,6 +113,10 @@ class ErrorBoundFit:
         """The weight as a :class:`control.StateSpace` (see :func:`weight_state_space`)."""
         return weight_state_space(self.gain, self.omega, self.zeta)
 
+    def matrices(self) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+        """The weight's matrices ``(A, B, C, D)`` (see :func:`weight_matrices`)."""
+        return weight_matrices(self.gain, self.omega, self.zeta)
+
     def magnitude(self, w: ArrayLike) -> NDArray[np.float64]:
         """``|e(j w)|`` on ``w`` (rad/s)."""
         return weight_magnitude(self.gain, self.omega, self.zeta, w)
@@ -142,13 +150,34 @@ def weight_state_space(gain: float, omega: float, zeta: float) -> control.StateS
     """
     import control
 
+    return control.ss(*weight_matrices(gain, omega, zeta), inputs=["V"], outputs=["e"], states=["e_1", "e_2"],
+                      name="e")
+
+
+def weight_matrices(gain: float, omega: float, zeta: float) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """The matrices of :func:`weight_state_space`, without python-control.
+
+    Parameters
+    ----------
+    gain, omega, zeta : float
+        ``k >= 0``, ``omega_e > 0``, ``zeta_e > 0``.
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+        The companion form of :func:`weight_state_space`.
+
+    Examples
+    --------
+    >>> [M.tolist() for M in weight_matrices(2.0, 3.0, 0.5)]
+    [[[0.0, 1.0], [-9.0, -3.0]], [[0.0], [1.0]], [[-18.0, -6.0]], [[2.0]]]
+    """
     _check_shape_params(gain, omega, zeta)
     A = np.array([[0.0, 1.0], [-omega**2, -2.0 * zeta * omega]])
     B = np.array([[0.0], [1.0]])
     C = -gain * np.array([[omega**2, 2.0 * zeta * omega]])
     D = np.array([[gain]])
-    return control.ss(A, B, C, D, inputs=["V"], outputs=["e"], states=["e_1", "e_2"],
-                      name="e")
+    return A, B, C, D
 
 
 def _shape(w: NDArray, omega: float, zeta: float) -> NDArray:
@@ -359,7 +388,9 @@ def truncation_error(
 
     Parameters
     ----------
-    G_full, G_red : control.StateSpace
+    G_full, G_red : control.StateSpace or tuple
+        Models, or their matrices ``(A, B, C, D)`` (inputs ``[V, f]``, outputs
+        ``[y, v_s]``, as :func:`piezofgm.models.statespace.modal_model`).
         Full-order and reduced models with named signals.
     w : array_like
         Frequencies (rad/s).
@@ -379,11 +410,10 @@ def truncation_error(
     out = {}
     Ff = frequency_samples(G_full, w)
     Fr = frequency_samples(G_red, w)
-    jf = list(G_full.input_labels).index(input)
-    jr = list(G_red.input_labels).index(input)
+    (ins_f, outs_f), (ins_r, outs_r) = _signals(G_full), _signals(G_red)
+    jf, jr = ins_f.index(input), ins_r.index(input)
     for o in outputs:
-        i_f = list(G_full.output_labels).index(o)
-        i_r = list(G_red.output_labels).index(o)
+        i_f, i_r = outs_f.index(o), outs_r.index(o)
         out[o] = Ff[i_f, jf] - Fr[i_r, jr]
     return out
 
@@ -438,6 +468,13 @@ def static_residual(modal, modes: int) -> NDArray[np.float64]:
     return out
 
 
+def _signals(sys) -> tuple[list[str], list[str]]:
+    """Input and output names of a model; those of the beam models for a matrix tuple."""
+    if isinstance(sys, tuple):
+        return list(INPUTS), list(OUTPUTS)
+    return list(sys.input_labels), list(sys.output_labels)
+
+
 def static_correction(sys: control.StateSpace, residual: ArrayLike, *,
                       inputs: tuple[str, ...] = ("V", "f"),
                       outputs: tuple[str, ...] = ("y", "v_s")) -> control.StateSpace:
@@ -461,16 +498,47 @@ def static_correction(sys: control.StateSpace, residual: ArrayLike, *,
     """
     import control
 
+    ins, outs = list(sys.input_labels), list(sys.output_labels)
+    D = static_correction_data(sys.D, residual, ins, outs, inputs=inputs, outputs=outputs)
+    return control.ss(sys.A, sys.B, sys.C, D, inputs=ins, outputs=outs,
+                      states=list(sys.state_labels), name=sys.name)
+
+
+def static_correction_data(D: ArrayLike, residual: ArrayLike, model_inputs, model_outputs, *,
+                           inputs: tuple[str, ...] = ("V", "f"),
+                           outputs: tuple[str, ...] = ("y", "v_s")) -> NDArray[np.float64]:
+    """The feedthrough of :func:`static_correction`, from the model's ``D`` and signal names.
+
+    Parameters
+    ----------
+    D : array_like
+        Feedthrough of the model.
+    residual : array_like
+        As in :func:`static_correction`.
+    model_inputs, model_outputs : sequence of str
+        The model's input and output names.
+    inputs, outputs : tuple of str
+        As in :func:`static_correction`.
+
+    Returns
+    -------
+    ndarray
+        ``D`` with ``D[outputs, inputs] += residual`` (a copy).
+
+    Examples
+    --------
+    >>> static_correction_data([[0.0, 0.0], [0.0, 0.0]], [[1.0, 2.0], [3.0, 4.0]], ["V", "f"], ["y", "v_s"]).tolist()
+    [[1.0, 2.0], [3.0, 4.0]]
+    """
     R = np.asarray(residual, float)
     if R.shape != (len(outputs), len(inputs)) or not np.all(np.isfinite(R)):
         raise ValueError(f"residual must be a finite {len(outputs)} x {len(inputs)} array, got shape {R.shape}")
-    ins, outs = list(sys.input_labels), list(sys.output_labels)
-    D = np.array(sys.D, dtype=float)
+    ins, outs = list(model_inputs), list(model_outputs)
+    D = np.array(D, dtype=float)
     for o, name_o in enumerate(outputs):
         for i, name_i in enumerate(inputs):
             D[outs.index(name_o), ins.index(name_i)] += R[o, i]
-    return control.ss(sys.A, sys.B, sys.C, D, inputs=ins, outputs=outs,
-                      states=list(sys.state_labels), name=sys.name)
+    return D
 
 
 def paper_channel_scale(residual: ArrayLike) -> NDArray[np.float64]:

@@ -60,10 +60,10 @@ from piezofgm.models.statespace import (
     INPUTS,
     OUTPUTS,
     _state_names,
+    matrices_to_dataset,
     modal_matrices,
     select_modes,
     statespace_from_dataset,
-    statespace_to_dataset,
 )
 from piezofgm.models.uncertainty import UncertaintyBlock, UncertaintyStructure
 
@@ -78,6 +78,11 @@ __all__ = [
     "perturbed_state_space",
     "perturbed_model",
     "uncertain_model_to_dataset",
+    "modal_lft_data",
+    "selected_modes",
+    "append_truncation_weights_data",
+    "balance_blocks_data",
+    "uncertain_matrices_to_dataset",
     "uncertain_model_from_dataset",
     "structure_from_dataset",
 ]
@@ -173,6 +178,40 @@ def modal_lft(
     """
     import control
 
+    mats, ins, outs, states, structure, info = modal_lft_data(
+        omega, zeta, b_actuator, b_force, c_output, c_sensor, r_omega, r_zeta, form=form, mode_numbers=mode_numbers)
+    return UncertainModel(control.ss(*mats, inputs=ins, outputs=outs, states=states, name=f"uncertain_{form}"),
+                          structure, form, info)
+
+
+def modal_lft_data(omega: ArrayLike, zeta: ArrayLike, b_actuator: ArrayLike, b_force: ArrayLike,
+                   c_output: ArrayLike, c_sensor: ArrayLike, r_omega: float, r_zeta: float, *,
+                   form: str = "exact", mode_numbers: Sequence[int] | None = None) -> tuple:
+    """:func:`modal_lft` without python-control: the matrices and the names of the uncertain model.
+
+    Parameters
+    ----------
+    omega, zeta, b_actuator, b_force, c_output, c_sensor, r_omega, r_zeta, form, mode_numbers
+        As in :func:`modal_lft`.
+
+    Returns
+    -------
+    (A, B, C, D) : tuple of ndarray
+        The model ``M`` of :func:`modal_lft`.
+    inputs, outputs, states : list of str
+        Its signal and state names.
+    structure : UncertaintyStructure
+        Its blocks.
+    info : dict
+        As the model's ``info``.
+
+    Examples
+    --------
+    >>> mats, ins, outs, states, structure, info = modal_lft_data([2.0], [0.1], [1.0], [1.0], [1.0], [1.0],
+    ...                                                           0.01, 0.01)
+    >>> ins, structure.names
+    (['w_omega_1a', 'w_omega_1c', 'w_zeta_1', 'V', 'f'], ('omega_1', 'zeta_1'))
+    """
     _check_modal_inputs(r_omega, r_zeta, form)
     A0, B0, C0, D0 = modal_matrices(omega, zeta, b_actuator, b_force, c_output, c_sensor)
     w = np.atleast_1d(np.asarray(omega, float))
@@ -244,11 +283,9 @@ def modal_lft(
     Cfull = np.vstack([C1, C0])
     Dfull = np.block([[D11, np.zeros((nd, 2))], [np.zeros((2, nd)), D0]])
     idx = [k - 1 for k in nums]
-    M = control.ss(A, Bfull, Cfull, Dfull, inputs=in_names + list(INPUTS),
-                   outputs=out_names + list(OUTPUTS), states=_state_names(idx),
-                   name=f"uncertain_{form}")
     info = {"r_omega": float(r_omega), "r_zeta": float(r_zeta), "modes": nums}
-    return UncertainModel(M, UncertaintyStructure.from_arrays(kinds, sizes, names), form, info)
+    return ((A, Bfull, Cfull, Dfull), in_names + list(INPUTS), out_names + list(OUTPUTS), _state_names(idx),
+            UncertaintyStructure.from_arrays(kinds, sizes, names), info)
 
 
 def modal_lft_from_result(
@@ -272,11 +309,19 @@ def modal_lft_from_result(
     -------
     UncertainModel
     """
+    coefficients, numbers = selected_modes(modal, modes)
+    return modal_lft(*coefficients, r_omega, r_zeta, form=form, mode_numbers=numbers)
+
+
+def selected_modes(modal: ModalData, modes: int | Sequence[int] | None) -> tuple[list[NDArray], list[int]]:
+    """The modal coefficients of the selected modes of one case, and their 1-based mode numbers.
+
+    The arguments of :func:`modal_lft` and :func:`modal_lft_data` for :func:`modal_lft_from_result`.
+    """
     if not isinstance(modal, ModalData) or modal.batch_size is not None:
         raise ValueError("modal must be the ModalData of one case (take one sample of a batch)")
     idx = select_modes(modal.n_modes, modes)
-    return modal_lft(*(a[idx] for a in modal.coefficients().values()),
-                     r_omega, r_zeta, form=form, mode_numbers=[int(i) + 1 for i in idx])
+    return [a[idx] for a in modal.coefficients().values()], [int(i) + 1 for i in idx]
 
 
 def append_truncation_weights(
@@ -301,16 +346,55 @@ def append_truncation_weights(
     import control
 
     M = unc.M
-    nd0 = unc.n_delta
-    A, B, C, D = (np.asarray(X, float) for X in (M.A, M.B, M.C, M.D))
-    ins, outs, states = list(M.input_labels), list(M.output_labels), list(M.state_labels)
-    structure = unc.structure
+    mats = (M.A, M.B, M.C, M.D)
+    for out, e in weights.items():
+        if e.ninputs != 1 or e.noutputs != 1:
+            raise ValueError(f"weight for {out!r} must be SISO")
+    mats, ins, outs, states, structure = append_truncation_weights_data(
+        mats, list(M.input_labels), list(M.output_labels), list(M.state_labels), unc.structure,
+        {out: (e.A, e.B, e.C, e.D) for out, e in weights.items()})
+    M2 = control.ss(*mats, inputs=ins, outputs=outs, states=states, name=M.name)
+    info = dict(unc.info)
+    info["truncation_outputs"] = list(weights)
+    return UncertainModel(M2, structure, unc.form, info)
+
+
+def append_truncation_weights_data(M: tuple, inputs: Sequence[str], outputs: Sequence[str],
+                                   states: Sequence[str], structure: UncertaintyStructure,
+                                   weights: dict[str, tuple]) -> tuple:
+    """:func:`append_truncation_weights` on matrices and names, without python-control.
+
+    Parameters
+    ----------
+    M : (A, B, C, D)
+        Uncertain model (as :func:`modal_lft_data` returns it).
+    inputs, outputs, states : sequence of str
+        Its names.
+    structure : UncertaintyStructure
+        Its blocks.
+    weights : dict
+        Output name -> matrices ``(A, B, C, D)`` of the SISO weight ``e(s)``.
+
+    Returns
+    -------
+    tuple
+        ``((A, B, C, D), inputs, outputs, states, structure)`` with the truncation blocks.
+
+    Examples
+    --------
+    >>> from piezofgm.models.errorbound import weight_matrices
+    >>> M, ins, outs, states, st, _ = modal_lft_data([2.0], [0.1], [1.0], [1.0], [1.0], [1.0], 0.01, 0.01)
+    >>> _, ins, _, states, st = append_truncation_weights_data(M, ins, outs, states, st,
+    ...                                                        {"y": weight_matrices(1.0, 3.0, 0.5)})
+    >>> ins[3], states[-1], st.names[-1]
+    ('w_trunc_y', 'e_y_2', 'trunc_y')
+    """
+    A, B, C, D = (np.asarray(X, float) for X in M)
+    ins, outs, states = list(inputs), list(outputs), list(states)
     for out, e in weights.items():
         if out not in OUTPUTS:
             raise ValueError(f"truncation weight for unknown output {out!r}")
-        if e.ninputs != 1 or e.noutputs != 1:
-            raise ValueError(f"weight for {out!r} must be SISO")
-        Ae, Be, Ce, De = (np.asarray(X, float) for X in (e.A, e.B, e.C, e.D))
+        Ae, Be, Ce, De = (np.asarray(X, float) for X in e)
         # balance the block: z = e(s) V / sqrt(g), out += sqrt(g) w (the same
         # uncertainty set; both channels carry sqrt of the weight's gain)
         g = abs(float(De[0, 0])) if De.size and De[0, 0] != 0 else float(np.linalg.norm(Ce))
@@ -340,10 +424,7 @@ def append_truncation_weights(
         outs.insert(nd, f"z_trunc_{out}")
         states += [f"e_{out}_{j + 1}" for j in range(ne)]
         structure = structure + [UncertaintyBlock("complex", 1, repeated=False, name=f"trunc_{out}")]
-    M2 = control.ss(A, B, C, D, inputs=ins, outputs=outs, states=states, name=M.name)
-    info = dict(unc.info)
-    info["truncation_outputs"] = list(weights)
-    return UncertainModel(M2, structure, unc.form, info)
+    return (A, B, C, D), ins, outs, states, structure
 
 
 def balance_blocks(unc: UncertainModel, w: ArrayLike) -> UncertainModel:
@@ -372,14 +453,52 @@ def balance_blocks(unc: UncertainModel, w: ArrayLike) -> UncertainModel:
     """
     import control
 
+    M = unc.M
+    mats, scal = balance_blocks_data((M.A, M.B, M.C, M.D), list(M.input_labels), list(M.output_labels),
+                                     unc.structure, w)
+    M2 = control.ss(*mats, inputs=list(M.input_labels), outputs=list(M.output_labels),
+                    states=list(M.state_labels), name=M.name)
+    info = dict(unc.info)
+    info["block_scaling"] = scal
+    return UncertainModel(M2, unc.structure, unc.form, info)
+
+
+def balance_blocks_data(M: tuple, inputs: Sequence[str], outputs: Sequence[str], structure: UncertaintyStructure,
+                        w: ArrayLike) -> tuple[tuple, list[float]]:
+    """:func:`balance_blocks` on matrices and names, without python-control.
+
+    Parameters
+    ----------
+    M : (A, B, C, D)
+        Uncertain model.
+    inputs, outputs : sequence of str
+        Its signal names.
+    structure : UncertaintyStructure
+        Its blocks.
+    w : array_like
+        Frequency grid (rad/s) of the gain estimates.
+
+    Returns
+    -------
+    (A, B, C, D) : tuple of ndarray
+        The rescaled model (same names and blocks).
+    block_scaling : list of float
+        The ``s_b`` of each block.
+
+    Examples
+    --------
+    >>> M, ins, outs, _, st, _ = modal_lft_data([2.0], [0.1], [1.0], [1.0], [1.0], [1.0], 0.01, 0.01)
+    >>> len(balance_blocks_data(M, ins, outs, st, [1.0, 2.0, 3.0])[1])
+    2
+    """
     from piezofgm.models.simulation import frequency_samples
 
-    M = unc.M
-    nd = unc.n_delta
+    nd = structure.n_channels
+    M = tuple(np.asarray(X, float) for X in M)
     F = frequency_samples(M, np.asarray(w, float))
-    ins, outs = list(M.input_labels), list(M.output_labels)
+    ins, outs = list(inputs), list(outputs)
     iV, iy, isn = ins.index("V"), outs.index("y"), outs.index("v_s")
-    edges = np.asarray(unc.structure.offsets)
+    edges = np.asarray(structure.offsets)
     s = np.ones(nd)
     scal = []
     for a, e in zip(edges[:-1], edges[1:]):
@@ -390,16 +509,12 @@ def balance_blocks(unc: UncertainModel, w: ArrayLike) -> UncertainModel:
         sb = np.sqrt(g / h) if (h > 0 and g > 0) else 1.0
         s[a:e] = sb
         scal.append(float(sb))
-    A, B, C, D = (np.asarray(X, float).copy() for X in (M.A, M.B, M.C, M.D))
+    A, B, C, D = (X.copy() for X in M)
     B[:, :nd] /= s[None, :]
     C[:nd] *= s[:, None]
     D[:nd, :] *= s[:, None]
     D[:, :nd] /= s[None, :]
-    M2 = control.ss(A, B, C, D, inputs=ins, outputs=outs, states=list(M.state_labels),
-                    name=M.name)
-    info = dict(unc.info)
-    info["block_scaling"] = scal
-    return UncertainModel(M2, unc.structure, unc.form, info)
+    return (A, B, C, D), scal
 
 
 def close_lft(unc: UncertainModel, deltas: ArrayLike | Sequence) -> control.StateSpace:
@@ -509,16 +624,31 @@ def perturbed_model(
 
 def uncertain_model_to_dataset(unc: UncertainModel, name: str = "M") -> xr.Dataset:
     """Store an :class:`UncertainModel` (matrices plus block structure)."""
-    ds = statespace_to_dataset(unc.M, name)
+    M = unc.M
+    return uncertain_matrices_to_dataset((M.A, M.B, M.C, M.D), list(M.input_labels), list(M.output_labels),
+                                         list(M.state_labels), unc.structure, unc.form, name)
+
+
+def uncertain_matrices_to_dataset(M: tuple, inputs: Sequence[str], outputs: Sequence[str], states: Sequence[str],
+                                  structure: UncertaintyStructure, form: str, name: str = "M") -> xr.Dataset:
+    """The dataset of :func:`uncertain_model_to_dataset` from matrices, names, blocks and LFT form.
+
+    Examples
+    --------
+    >>> M, ins, outs, states, st, _ = modal_lft_data([2.0], [0.1], [1.0], [1.0], [1.0], [1.0], 0.01, 0.01)
+    >>> structure_from_dataset(uncertain_matrices_to_dataset(M, ins, outs, states, st, "exact")).names
+    ('omega_1', 'zeta_1')
+    """
+    ds = matrices_to_dataset(*M, name, inputs=inputs, outputs=outputs, states=states)
     bd = f"{name}_block"
-    st = unc.structure
+    st = structure
     ds = ds.assign_coords({bd: (bd, np.array(st.names, dtype=str),
                                 {"units": "1", "long_name": f"uncertainty blocks of {name}"})})
     ds[f"{name}_block_kind"] = (bd, np.array(st.kinds, dtype=str),
                                 {"units": "1", "long_name": "block kind (real | complex)"})
     ds[f"{name}_block_size"] = (bd, np.array(st.sizes, dtype=np.int64),
                                 {"units": "1", "long_name": "channels of the block"})
-    ds[f"{name}_A"].attrs["lft_form"] = unc.form
+    ds[f"{name}_A"].attrs["lft_form"] = form
     return ds
 
 

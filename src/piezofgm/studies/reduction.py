@@ -19,20 +19,20 @@ from piezofgm.models.errorbound import (
     fit_grid,
     paper_bound_from,
     paper_channel_scale,
-    static_correction,
+    static_correction_data,
     static_residual,
     truncation_error,
     weight_magnitude,
 )
 from piezofgm.models.lft import (
-    UncertainModel,
-    append_truncation_weights,
-    balance_blocks,
-    modal_lft_from_result,
-    uncertain_model_to_dataset,
+    append_truncation_weights_data,
+    balance_blocks_data,
+    modal_lft_data,
+    selected_modes,
+    uncertain_matrices_to_dataset,
 )
 from piezofgm.models.simulation import frequency_samples
-from piezofgm.models.statespace import INPUTS, modal_state_space, statespace_to_dataset
+from piezofgm.models.statespace import INPUTS, OUTPUTS, matrices_to_dataset, modal_model, state_labels
 
 __all__ = ["reduce", "PAPER_SCALING_RULE"]
 
@@ -174,12 +174,13 @@ def reduce(modal: ModalResult | xr.Dataset, *, modes: int, uncertainty: Mapping,
     kind = error_bound["kind"]
     if kind not in KINDS:
         raise ValueError(f"{case}: reduction.error_bound.kind must be one of {KINDS}, got {kind!r}")
-    G_full = modal_state_space(modal)
+    # the models as matrices (inputs [V, f], outputs [y, v_s]): no python-control in the stage
+    G_full = modal_model(modal)
     residual = static_residual(modal, modes)
     feedthrough = residual if kind == "static_corrected" else np.zeros_like(residual)
-    G_red = modal_state_space(modal, modes)
+    G_red = modal_model(modal, modes)
     if kind == "static_corrected":
-        G_red = static_correction(G_red, feedthrough)
+        G_red = (*G_red[:3], static_correction_data(G_red[3], feedthrough, INPUTS, OUTPUTS))
     eb, pp = error_bound, error_bound["paper"]
     scale = _paper_scale(residual, kind, case)
     w, w_ver, err, fits = _fit_weights(G_full, G_red, modal, modes, eb, case,
@@ -193,19 +194,23 @@ def reduce(modal: ModalResult | xr.Dataset, *, modes: int, uncertainty: Mapping,
     paper_from = paper_bound_from(paper_ratio, w)
     _LOG.info("%s: paper e(s) min ratio %.4g on the grid; bounds the V->y error above %.4g rad/s",
               case, paper_ratio.min(), paper_from)
-    unc = modal_lft_from_result(modal, modes, uncertainty["frequency"], uncertainty["damping"],
-                                form=uncertainty["form"])
+    coefficients, numbers = selected_modes(modal, modes)
+    M, ins, outs, states, structure, _ = modal_lft_data(*coefficients, uncertainty["frequency"],
+                                                        uncertainty["damping"], form=uncertainty["form"],
+                                                        mode_numbers=numbers)
     if kind == "static_corrected":
-        unc = UncertainModel(static_correction(unc.M, feedthrough), unc.structure, unc.form,
-                             {**unc.info, "static_correction": True})
+        M = (*M[:3], static_correction_data(M[3], feedthrough, ins, outs))
     # balanced block normalisation (same uncertainty set; needed by the scalar multiplier)
-    weights = {ch: fits[ch][0].state_space() for ch in CHANNELS}
-    unc_full = balance_blocks(append_truncation_weights(unc, weights), w)
-    _LOG.info("%s: block scalings %s", case, dict(zip(unc_full.structure.names, unc_full.info["block_scaling"])))
+    weights = {ch: fits[ch][0].matrices() for ch in CHANNELS}
+    M, ins, outs, states, structure = append_truncation_weights_data(M, ins, outs, states, structure, weights)
+    M, scaling = balance_blocks_data(M, ins, outs, structure, w)
+    _LOG.info("%s: block scalings %s", case, dict(zip(structure.names, scaling)))
     ds = _dataset(modal, modes, G_full, G_red, w, err, fits, eb, paper_ratio, paper_from)
-    ds = xr.merge([ds, _bound_dataset(kind, residual, feedthrough, scale, holds, edge),
-                   statespace_to_dataset(G_full, R.FULL_MODEL), statespace_to_dataset(G_red, R.REDUCED_MODEL),
-                   uncertain_model_to_dataset(unc_full, R.UNCERTAIN_MODEL)], combine_attrs="override")
+    models = [matrices_to_dataset(*G, name, inputs=INPUTS, outputs=OUTPUTS, states=state_labels(modal, sel))
+              for G, name, sel in ((G_full, R.FULL_MODEL, None), (G_red, R.REDUCED_MODEL, modes))]
+    ds = xr.merge([ds, _bound_dataset(kind, residual, feedthrough, scale, holds, edge), *models,
+                   uncertain_matrices_to_dataset(M, ins, outs, states, structure, uncertainty["form"],
+                                                 R.UNCERTAIN_MODEL)], combine_attrs="override")
     ds[f"{R.UNCERTAIN_MODEL}_A"].attrs.update({R.R_OMEGA_ATTR: uncertainty["frequency"],
                                                R.R_ZETA_ATTR: uncertainty["damping"]})
     ds.attrs[R.ERROR_BOUND_KIND_ATTR] = kind

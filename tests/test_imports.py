@@ -36,7 +36,7 @@ ALLOWED = {
     "figures_modal": {"matplotlib"},
     "figures_control": {"matplotlib"},
     "figures_robustness": {"matplotlib"},
-    "reduction": {"scipy"},
+    "reduction": {"scipy"},  # the e(s) fit (scipy.optimize)
     "closedloop": set(),
     "stability": {"scipy"},  # scipy.linalg, with the LQG controllers it reads
     "lqr": {"scipy"},
@@ -145,7 +145,7 @@ def test_the_check_sees_python_control():
 # the control stages, when they run
 # --------------------------------------------------------------------------------------
 
-#: The control stages' study functions on a small case, reading the artifacts the way the
+#: The reduction and control stages' study functions on a small case, reading the artifacts the way the
 #: stage scripts read them (datasets, matrices), each in the order of the pipeline.
 CONTROL_CHAIN = """
 import sys, json
@@ -154,6 +154,7 @@ from piezofgm.beam.modal import ModalResult
 from piezofgm.io.names import Synthesis
 from piezofgm.models.statespace import matrices_from_dataset
 from piezofgm.synthesis.lqr import controller_matrices_from_dataset
+from piezofgm.studies.reduction import reduce
 from piezofgm.studies.synthesis import synthesize
 from piezofgm.studies.closedloop import closed_loop_responses
 from piezofgm.studies.lqr import compare_lqr
@@ -161,9 +162,10 @@ from piezofgm.studies.stability import stability_boundary
 from piezofgm.studies.margins import stability_margins
 from piezofgm.studies.montecarlo import monte_carlo
 
-modal_ds, red = xr.load_dataset(sys.argv[1]), xr.load_dataset(sys.argv[2])
+modal_ds, reduction = xr.load_dataset(sys.argv[1]), json.loads(sys.argv[2])
 modal = ModalResult.from_dataset(modal_ds)
 unc = {"frequency": 0.01, "damping": 0.01}
+red = reduce(modal_ds, modes=2, uncertainty={**reduction["uncertainty"], **unc}, error_bound=reduction["error_bound"])
 synth = {"modes": 2, "effort_weight": 1e-7, "noise_weight": 1e-3, "backoff": 1.02, "tolerance": 0.02,
          "robust": {"multiplier": "scalar", "beta_points": 5, "samples": 10}, "uncertainty": unc}
 K = {k: synthesize(k, modal, red if k == "robust" else None, synth) for k in ("nominal", "robust")}
@@ -191,18 +193,13 @@ print(json.dumps(sorted(set(sys.modules) & {"control", "scipy.signal", "matplotl
 
 
 @pytest.mark.slow
-def test_the_control_stages_run_without_python_control(tmp_path):
+def test_the_reduction_and_control_stages_run_without_python_control(tmp_path):
     import piezofgm
     from piezofgm.studies.modal import modal_database
-    from piezofgm.studies.reduction import reduce
 
     cfg = piezofgm.default_config()["reduction"]
-    modal = modal_database({"beam": {"elements": 4}}, 2.0)
-    red = reduce(modal, modes=2, uncertainty={**cfg["uncertainty"], "frequency": 0.01, "damping": 0.01},
-                 error_bound=cfg["error_bound"])
-    modal.to_netcdf(tmp_path / "modal.nc")
-    red.to_netcdf(tmp_path / "reduction.nc")
-    run = subprocess.run([sys.executable, "-c", CONTROL_CHAIN, str(tmp_path / "modal.nc"),
-                          str(tmp_path / "reduction.nc")], capture_output=True, text=True)
+    modal_database({"beam": {"elements": 4}}, 2.0).to_netcdf(tmp_path / "modal.nc")
+    run = subprocess.run([sys.executable, "-c", CONTROL_CHAIN, str(tmp_path / "modal.nc"), json.dumps(cfg)],
+                         capture_output=True, text=True)
     assert run.returncode == 0, run.stderr[-3000:]
     assert json.loads(run.stdout.strip().splitlines()[-1]) == []

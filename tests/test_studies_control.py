@@ -123,22 +123,22 @@ def test_a_controller_that_destabilises_the_reduced_model_is_refused(modal, monk
     w, _, ba, _, _, cs = _coefficients(modal, MODES)
     k = 10 * w[0] ** 2 / (ba[0] * cs[0])
     assert np.linalg.eigvals(_modal_A(modal, MODES, k)).real.max() > 0
-    K = control.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[k]])
-    design_loop = control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]])  # what a faulty design would claim
+    K = (np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[k]]))
+    design_loop = (np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]]), np.array([[0.0]]))  # a faulty claim
 
-    def faulty(P, nmeas, ncon, **kw):
+    def faulty(A, B, C, D, nmeas, ncon, **kw):  # the stage passes the plant's matrices
         return K, design_loop, 1.0, {"level": 1.0}
 
-    monkeypatch.setattr(study_synthesis, "hinfsyn_lmi", faulty)
+    monkeypatch.setattr(study_synthesis, "hinfsyn_lmi_data", faulty)
     with pytest.raises(SynthesisError, match=r"stage synthesis, kind nominal, n = 2: .*reduced model"):
         synthesize("nominal", modal, None, SYNTH)
 
 
 def test_synthesis_failures_name_the_stage_and_case(modal, monkeypatch):
-    def failing(P, nmeas, ncon, **kw):
+    def failing(A, B, C, D, nmeas, ncon, **kw):
         raise SynthesisError("LMI infeasible")
 
-    monkeypatch.setattr(study_synthesis, "hinfsyn_lmi", failing)
+    monkeypatch.setattr(study_synthesis, "hinfsyn_lmi_data", failing)
     with pytest.raises(SynthesisError, match=r"^stage synthesis, kind nominal, n = 2: LMI infeasible"):
         synthesize("nominal", modal, None, SYNTH)
 

@@ -60,11 +60,11 @@ from piezofgm.models.statespace import (
     INPUTS,
     OUTPUTS,
     _state_names,
-    matrices_to_dataset,
     modal_matrices,
     select_modes,
     statespace_from_dataset,
 )
+from piezofgm.models.storage import structure_from_dataset, uncertain_matrices_to_dataset
 from piezofgm.models.uncertainty import UncertaintyBlock, UncertaintyStructure
 
 __all__ = [
@@ -316,7 +316,28 @@ def modal_lft_from_result(
 def selected_modes(modal: ModalData, modes: int | Sequence[int] | None) -> tuple[list[NDArray], list[int]]:
     """The modal coefficients of the selected modes of one case, and their 1-based mode numbers.
 
-    The arguments of :func:`modal_lft` and :func:`modal_lft_data` for :func:`modal_lft_from_result`.
+    Parameters
+    ----------
+    modal : ModalData
+        Modal data of one case.
+    modes : None, int or sequence of int
+        As :func:`piezofgm.models.statespace.modal_state_space`.
+
+    Returns
+    -------
+    coefficients : list of ndarray
+        ``omega, zeta, b_actuator, b_force, c_output, c_sensor`` of the selected
+        modes (the first arguments of :func:`modal_lft` and :func:`modal_lft_data`).
+    mode_numbers : list of int
+        Their 1-based mode numbers.
+
+    Examples
+    --------
+    >>> from piezofgm.beam.modal import ModalData
+    >>> coefficients, numbers = selected_modes(ModalData([1.0, 2.0], [0.1, 0.1], [1.0, 1.0], [1.0, 1.0],
+    ...                                                  [1.0, 1.0], [1.0, 1.0]), [1])
+    >>> coefficients[0].tolist(), numbers
+    ([2.0], [2])
     """
     if not isinstance(modal, ModalData) or modal.batch_size is not None:
         raise ValueError("modal must be the ModalData of one case (take one sample of a batch)")
@@ -629,51 +650,7 @@ def uncertain_model_to_dataset(unc: UncertainModel, name: str = "M") -> xr.Datas
                                          list(M.state_labels), unc.structure, unc.form, name)
 
 
-def uncertain_matrices_to_dataset(M: tuple, inputs: Sequence[str], outputs: Sequence[str], states: Sequence[str],
-                                  structure: UncertaintyStructure, form: str, name: str = "M") -> xr.Dataset:
-    """The dataset of :func:`uncertain_model_to_dataset` from matrices, names, blocks and LFT form.
-
-    Examples
-    --------
-    >>> M, ins, outs, states, st, _ = modal_lft_data([2.0], [0.1], [1.0], [1.0], [1.0], [1.0], 0.01, 0.01)
-    >>> structure_from_dataset(uncertain_matrices_to_dataset(M, ins, outs, states, st, "exact")).names
-    ('omega_1', 'zeta_1')
-    """
-    ds = matrices_to_dataset(*M, name, inputs=inputs, outputs=outputs, states=states)
-    bd = f"{name}_block"
-    st = structure
-    ds = ds.assign_coords({bd: (bd, np.array(st.names, dtype=str),
-                                {"units": "1", "long_name": f"uncertainty blocks of {name}"})})
-    ds[f"{name}_block_kind"] = (bd, np.array(st.kinds, dtype=str),
-                                {"units": "1", "long_name": "block kind (real | complex)"})
-    ds[f"{name}_block_size"] = (bd, np.array(st.sizes, dtype=np.int64),
-                                {"units": "1", "long_name": "channels of the block"})
-    ds[f"{name}_A"].attrs["lft_form"] = form
-    return ds
-
-
 def uncertain_model_from_dataset(ds: xr.Dataset, name: str = "M") -> UncertainModel:
     """Read back an :class:`UncertainModel` written by :func:`uncertain_model_to_dataset`."""
     M = statespace_from_dataset(ds, name)
     return UncertainModel(M, structure_from_dataset(ds, name), str(ds[f"{name}_A"].attrs.get("lft_form", "exact")))
-
-
-def structure_from_dataset(ds: xr.Dataset, name: str = "M") -> UncertaintyStructure:
-    """The block structure of an uncertain model written by :func:`uncertain_model_to_dataset`.
-
-    With :func:`piezofgm.models.statespace.matrices_from_dataset` (the
-    matrices of ``M``), the model without python-control.
-
-    Examples
-    --------
-    >>> import piezofgm
-    >>> unc = modal_lft_from_result(piezofgm.modal_analysis({"beam": {"elements": 4}}, 1.0), 1, 0.01, 0.01)
-    >>> structure_from_dataset(uncertain_model_to_dataset(unc)).names
-    ('omega_1', 'zeta_1')
-    """
-    bd = f"{name}_block"
-    return UncertaintyStructure.from_arrays(
-        [str(s) for s in ds[f"{name}_block_kind"].values],
-        [int(s) for s in ds[f"{name}_block_size"].values],
-        [str(s) for s in ds[bd].values],
-    )

@@ -6,7 +6,9 @@ names). :func:`statespace_to_dataset` and :func:`statespace_from_dataset`
 store and read a :class:`control.StateSpace`; :func:`matrices_to_dataset`
 and :func:`matrices_from_dataset` the same data as matrices, without
 python-control (what the pipeline's stages use). The functions are also
-named in :mod:`piezofgm.models.statespace`.
+named in :mod:`piezofgm.models.statespace`. An uncertain model adds its
+block structure (:func:`uncertain_matrices_to_dataset`,
+:func:`structure_from_dataset`; also named in :mod:`piezofgm.models.lft`).
 """
 
 from __future__ import annotations
@@ -17,7 +19,10 @@ import numpy as np
 import xarray as xr
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["statespace_to_dataset", "statespace_from_dataset", "matrices_to_dataset", "matrices_from_dataset"]
+from piezofgm.models.uncertainty import UncertaintyStructure
+
+__all__ = ["statespace_to_dataset", "statespace_from_dataset", "matrices_to_dataset", "matrices_from_dataset",
+           "uncertain_matrices_to_dataset", "structure_from_dataset"]
 
 _UNITS_IN = {"V": "V", "f": "N", "n": "1"}
 _UNITS_OUT = {"y": "m", "v_s": "V", "V": "V", "z_V": "m", "v_meas": "V"}
@@ -169,3 +174,67 @@ def matrices_from_dataset(ds: xr.Dataset, name: str) -> tuple[NDArray, NDArray, 
     A, B, C, D = (np.asarray(ds[f"{name}_{m}"].values, float) for m in "ABCD")
     nx = A.shape[0]
     return A.reshape(nx, nx), B.reshape(nx, D.shape[1]), C.reshape(D.shape[0], nx), D
+
+
+def uncertain_matrices_to_dataset(M: tuple, inputs: Sequence[str], outputs: Sequence[str], states: Sequence[str],
+                                  structure: UncertaintyStructure, form: str, name: str = "M") -> xr.Dataset:
+    """The dataset of :func:`uncertain_model_to_dataset` from matrices, names, blocks and LFT form.
+
+    Parameters
+    ----------
+    M : (A, B, C, D)
+        Uncertain model (uncertainty channels first).
+    inputs, outputs, states : sequence of str
+        Its names.
+    structure : UncertaintyStructure
+        Its blocks.
+    form : str
+        LFT form (``'exact'`` or ``'first_order'``).
+    name : str, optional
+        Prefix of the variables.
+
+    Returns
+    -------
+    xarray.Dataset
+        As :func:`uncertain_model_to_dataset`.
+
+    Examples
+    --------
+    >>> from piezofgm.models.lft import modal_lft_data
+    >>> M, ins, outs, states, st, _ = modal_lft_data([2.0], [0.1], [1.0], [1.0], [1.0], [1.0], 0.01, 0.01)
+    >>> structure_from_dataset(uncertain_matrices_to_dataset(M, ins, outs, states, st, "exact")).names
+    ('omega_1', 'zeta_1')
+    """
+    ds = matrices_to_dataset(*M, name, inputs=inputs, outputs=outputs, states=states)
+    bd = f"{name}_block"
+    st = structure
+    ds = ds.assign_coords({bd: (bd, np.array(st.names, dtype=str),
+                                {"units": "1", "long_name": f"uncertainty blocks of {name}"})})
+    ds[f"{name}_block_kind"] = (bd, np.array(st.kinds, dtype=str),
+                                {"units": "1", "long_name": "block kind (real | complex)"})
+    ds[f"{name}_block_size"] = (bd, np.array(st.sizes, dtype=np.int64),
+                                {"units": "1", "long_name": "channels of the block"})
+    ds[f"{name}_A"].attrs["lft_form"] = form
+    return ds
+
+
+def structure_from_dataset(ds: xr.Dataset, name: str = "M") -> UncertaintyStructure:
+    """The block structure of an uncertain model written by :func:`uncertain_model_to_dataset`.
+
+    With :func:`matrices_from_dataset` (the matrices of ``M``), the model
+    without python-control.
+
+    Examples
+    --------
+    >>> import piezofgm
+    >>> from piezofgm.models.lft import modal_lft_from_result, uncertain_model_to_dataset
+    >>> unc = modal_lft_from_result(piezofgm.modal_analysis({"beam": {"elements": 4}}, 1.0), 1, 0.01, 0.01)
+    >>> structure_from_dataset(uncertain_model_to_dataset(unc)).names
+    ('omega_1', 'zeta_1')
+    """
+    bd = f"{name}_block"
+    return UncertaintyStructure.from_arrays(
+        [str(s) for s in ds[f"{name}_block_kind"].values],
+        [int(s) for s in ds[f"{name}_block_size"].values],
+        [str(s) for s in ds[bd].values],
+    )

@@ -16,6 +16,7 @@ beam.piezo               piezoelectric actuator and sensor layers
 beam.case                the typed physical case (``BeamCase``) and Rayleigh damping
 beam.modal               modal analysis, the modal data type, uncontrolled responses
 models.statespace        modal state-space models and the generalized plants of the designs
+models.storage           models as dataset variables (matrices, signal names, units, blocks)
 models.uncertainty       the structure of the uncertainty closed on a model
 models.lft               the uncertain modal model as a linear fractional transformation
 models.interconnect      the one routine that closes a loop or an LFT (batched)

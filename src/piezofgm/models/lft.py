@@ -50,7 +50,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Sequence
 
-import control
 import numpy as np
 import xarray as xr
 from numpy.typing import ArrayLike, NDArray
@@ -64,8 +63,8 @@ from piezofgm.models.statespace import (
     modal_matrices,
     select_modes,
     statespace_from_dataset,
-    statespace_to_dataset,
 )
+from piezofgm.models.storage import structure_from_dataset, uncertain_matrices_to_dataset
 from piezofgm.models.uncertainty import UncertaintyBlock, UncertaintyStructure
 
 __all__ = [
@@ -77,8 +76,15 @@ __all__ = [
     "balance_blocks",
     "close_lft",
     "perturbed_state_space",
+    "perturbed_model",
     "uncertain_model_to_dataset",
+    "modal_lft_data",
+    "selected_modes",
+    "append_truncation_weights_data",
+    "balance_blocks_data",
+    "uncertain_matrices_to_dataset",
     "uncertain_model_from_dataset",
+    "structure_from_dataset",
 ]
 
 FORMS = ("exact", "first_order")
@@ -120,6 +126,8 @@ class UncertainModel:
     @property
     def nominal(self) -> control.StateSpace:
         """The model with every delta = 0 (inputs ``V, f``; outputs ``y, v_s``)."""
+        import control
+
         nd = self.n_delta
         M = self.M
         return control.ss(M.A, M.B[:, nd:], M.C[nd:, :], M.D[nd:, nd:],
@@ -167,6 +175,42 @@ def modal_lft(
     UncertainModel
         Blocks per mode ``i``: ``omega_i`` (real, size 2 exact / 1 first
         order) then ``zeta_i`` (real, size 1).
+    """
+    import control
+
+    mats, ins, outs, states, structure, info = modal_lft_data(
+        omega, zeta, b_actuator, b_force, c_output, c_sensor, r_omega, r_zeta, form=form, mode_numbers=mode_numbers)
+    return UncertainModel(control.ss(*mats, inputs=ins, outputs=outs, states=states, name=f"uncertain_{form}"),
+                          structure, form, info)
+
+
+def modal_lft_data(omega: ArrayLike, zeta: ArrayLike, b_actuator: ArrayLike, b_force: ArrayLike,
+                   c_output: ArrayLike, c_sensor: ArrayLike, r_omega: float, r_zeta: float, *,
+                   form: str = "exact", mode_numbers: Sequence[int] | None = None) -> tuple:
+    """:func:`modal_lft` without python-control: the matrices and the names of the uncertain model.
+
+    Parameters
+    ----------
+    omega, zeta, b_actuator, b_force, c_output, c_sensor, r_omega, r_zeta, form, mode_numbers
+        As in :func:`modal_lft`.
+
+    Returns
+    -------
+    (A, B, C, D) : tuple of ndarray
+        The model ``M`` of :func:`modal_lft`.
+    inputs, outputs, states : list of str
+        Its signal and state names.
+    structure : UncertaintyStructure
+        Its blocks.
+    info : dict
+        As the model's ``info``.
+
+    Examples
+    --------
+    >>> mats, ins, outs, states, structure, info = modal_lft_data([2.0], [0.1], [1.0], [1.0], [1.0], [1.0],
+    ...                                                           0.01, 0.01)
+    >>> ins, structure.names
+    (['w_omega_1a', 'w_omega_1c', 'w_zeta_1', 'V', 'f'], ('omega_1', 'zeta_1'))
     """
     _check_modal_inputs(r_omega, r_zeta, form)
     A0, B0, C0, D0 = modal_matrices(omega, zeta, b_actuator, b_force, c_output, c_sensor)
@@ -239,11 +283,9 @@ def modal_lft(
     Cfull = np.vstack([C1, C0])
     Dfull = np.block([[D11, np.zeros((nd, 2))], [np.zeros((2, nd)), D0]])
     idx = [k - 1 for k in nums]
-    M = control.ss(A, Bfull, Cfull, Dfull, inputs=in_names + list(INPUTS),
-                   outputs=out_names + list(OUTPUTS), states=_state_names(idx),
-                   name=f"uncertain_{form}")
     info = {"r_omega": float(r_omega), "r_zeta": float(r_zeta), "modes": nums}
-    return UncertainModel(M, UncertaintyStructure.from_arrays(kinds, sizes, names), form, info)
+    return ((A, Bfull, Cfull, Dfull), in_names + list(INPUTS), out_names + list(OUTPUTS), _state_names(idx),
+            UncertaintyStructure.from_arrays(kinds, sizes, names), info)
 
 
 def modal_lft_from_result(
@@ -267,11 +309,40 @@ def modal_lft_from_result(
     -------
     UncertainModel
     """
+    coefficients, numbers = selected_modes(modal, modes)
+    return modal_lft(*coefficients, r_omega, r_zeta, form=form, mode_numbers=numbers)
+
+
+def selected_modes(modal: ModalData, modes: int | Sequence[int] | None) -> tuple[list[NDArray], list[int]]:
+    """The modal coefficients of the selected modes of one case, and their 1-based mode numbers.
+
+    Parameters
+    ----------
+    modal : ModalData
+        Modal data of one case.
+    modes : None, int or sequence of int
+        As :func:`piezofgm.models.statespace.modal_state_space`.
+
+    Returns
+    -------
+    coefficients : list of ndarray
+        ``omega, zeta, b_actuator, b_force, c_output, c_sensor`` of the selected
+        modes (the first arguments of :func:`modal_lft` and :func:`modal_lft_data`).
+    mode_numbers : list of int
+        Their 1-based mode numbers.
+
+    Examples
+    --------
+    >>> from piezofgm.beam.modal import ModalData
+    >>> coefficients, numbers = selected_modes(ModalData([1.0, 2.0], [0.1, 0.1], [1.0, 1.0], [1.0, 1.0],
+    ...                                                  [1.0, 1.0], [1.0, 1.0]), [1])
+    >>> coefficients[0].tolist(), numbers
+    ([2.0], [2])
+    """
     if not isinstance(modal, ModalData) or modal.batch_size is not None:
         raise ValueError("modal must be the ModalData of one case (take one sample of a batch)")
     idx = select_modes(modal.n_modes, modes)
-    return modal_lft(*(a[idx] for a in modal.coefficients().values()),
-                     r_omega, r_zeta, form=form, mode_numbers=[int(i) + 1 for i in idx])
+    return [a[idx] for a in modal.coefficients().values()], [int(i) + 1 for i in idx]
 
 
 def append_truncation_weights(
@@ -293,17 +364,58 @@ def append_truncation_weights(
         With, per weight, a state block for ``e(s)`` and a complex scalar
         block ``trunc_<out>`` appended after the existing blocks.
     """
+    import control
+
     M = unc.M
-    nd0 = unc.n_delta
-    A, B, C, D = (np.asarray(X, float) for X in (M.A, M.B, M.C, M.D))
-    ins, outs, states = list(M.input_labels), list(M.output_labels), list(M.state_labels)
-    structure = unc.structure
+    mats = (M.A, M.B, M.C, M.D)
+    for out, e in weights.items():
+        if e.ninputs != 1 or e.noutputs != 1:
+            raise ValueError(f"weight for {out!r} must be SISO")
+    mats, ins, outs, states, structure = append_truncation_weights_data(
+        mats, list(M.input_labels), list(M.output_labels), list(M.state_labels), unc.structure,
+        {out: (e.A, e.B, e.C, e.D) for out, e in weights.items()})
+    M2 = control.ss(*mats, inputs=ins, outputs=outs, states=states, name=M.name)
+    info = dict(unc.info)
+    info["truncation_outputs"] = list(weights)
+    return UncertainModel(M2, structure, unc.form, info)
+
+
+def append_truncation_weights_data(M: tuple, inputs: Sequence[str], outputs: Sequence[str],
+                                   states: Sequence[str], structure: UncertaintyStructure,
+                                   weights: dict[str, tuple]) -> tuple:
+    """:func:`append_truncation_weights` on matrices and names, without python-control.
+
+    Parameters
+    ----------
+    M : (A, B, C, D)
+        Uncertain model (as :func:`modal_lft_data` returns it).
+    inputs, outputs, states : sequence of str
+        Its names.
+    structure : UncertaintyStructure
+        Its blocks.
+    weights : dict
+        Output name -> matrices ``(A, B, C, D)`` of the SISO weight ``e(s)``.
+
+    Returns
+    -------
+    tuple
+        ``((A, B, C, D), inputs, outputs, states, structure)`` with the truncation blocks.
+
+    Examples
+    --------
+    >>> from piezofgm.models.errorbound import weight_matrices
+    >>> M, ins, outs, states, st, _ = modal_lft_data([2.0], [0.1], [1.0], [1.0], [1.0], [1.0], 0.01, 0.01)
+    >>> _, ins, _, states, st = append_truncation_weights_data(M, ins, outs, states, st,
+    ...                                                        {"y": weight_matrices(1.0, 3.0, 0.5)})
+    >>> ins[3], states[-1], st.names[-1]
+    ('w_trunc_y', 'e_y_2', 'trunc_y')
+    """
+    A, B, C, D = (np.asarray(X, float) for X in M)
+    ins, outs, states = list(inputs), list(outputs), list(states)
     for out, e in weights.items():
         if out not in OUTPUTS:
             raise ValueError(f"truncation weight for unknown output {out!r}")
-        if e.ninputs != 1 or e.noutputs != 1:
-            raise ValueError(f"weight for {out!r} must be SISO")
-        Ae, Be, Ce, De = (np.asarray(X, float) for X in (e.A, e.B, e.C, e.D))
+        Ae, Be, Ce, De = (np.asarray(X, float) for X in e)
         # balance the block: z = e(s) V / sqrt(g), out += sqrt(g) w (the same
         # uncertainty set; both channels carry sqrt of the weight's gain)
         g = abs(float(De[0, 0])) if De.size and De[0, 0] != 0 else float(np.linalg.norm(Ce))
@@ -333,10 +445,7 @@ def append_truncation_weights(
         outs.insert(nd, f"z_trunc_{out}")
         states += [f"e_{out}_{j + 1}" for j in range(ne)]
         structure = structure + [UncertaintyBlock("complex", 1, repeated=False, name=f"trunc_{out}")]
-    M2 = control.ss(A, B, C, D, inputs=ins, outputs=outs, states=states, name=M.name)
-    info = dict(unc.info)
-    info["truncation_outputs"] = list(weights)
-    return UncertainModel(M2, structure, unc.form, info)
+    return (A, B, C, D), ins, outs, states, structure
 
 
 def balance_blocks(unc: UncertainModel, w: ArrayLike) -> UncertainModel:
@@ -363,14 +472,54 @@ def balance_blocks(unc: UncertainModel, w: ArrayLike) -> UncertainModel:
         Same blocks and closure ``F_u(M, Delta)``; ``info['block_scaling']``
         holds the ``s_b``.
     """
-    from piezofgm.models.simulation import frequency_samples
+    import control
 
     M = unc.M
-    nd = unc.n_delta
+    mats, scal = balance_blocks_data((M.A, M.B, M.C, M.D), list(M.input_labels), list(M.output_labels),
+                                     unc.structure, w)
+    M2 = control.ss(*mats, inputs=list(M.input_labels), outputs=list(M.output_labels),
+                    states=list(M.state_labels), name=M.name)
+    info = dict(unc.info)
+    info["block_scaling"] = scal
+    return UncertainModel(M2, unc.structure, unc.form, info)
+
+
+def balance_blocks_data(M: tuple, inputs: Sequence[str], outputs: Sequence[str], structure: UncertaintyStructure,
+                        w: ArrayLike) -> tuple[tuple, list[float]]:
+    """:func:`balance_blocks` on matrices and names, without python-control.
+
+    Parameters
+    ----------
+    M : (A, B, C, D)
+        Uncertain model.
+    inputs, outputs : sequence of str
+        Its signal names.
+    structure : UncertaintyStructure
+        Its blocks.
+    w : array_like
+        Frequency grid (rad/s) of the gain estimates.
+
+    Returns
+    -------
+    (A, B, C, D) : tuple of ndarray
+        The rescaled model (same names and blocks).
+    block_scaling : list of float
+        The ``s_b`` of each block.
+
+    Examples
+    --------
+    >>> M, ins, outs, _, st, _ = modal_lft_data([2.0], [0.1], [1.0], [1.0], [1.0], [1.0], 0.01, 0.01)
+    >>> len(balance_blocks_data(M, ins, outs, st, [1.0, 2.0, 3.0])[1])
+    2
+    """
+    from piezofgm.models.simulation import frequency_samples
+
+    nd = structure.n_channels
+    M = tuple(np.asarray(X, float) for X in M)
     F = frequency_samples(M, np.asarray(w, float))
-    ins, outs = list(M.input_labels), list(M.output_labels)
+    ins, outs = list(inputs), list(outputs)
     iV, iy, isn = ins.index("V"), outs.index("y"), outs.index("v_s")
-    edges = np.asarray(unc.structure.offsets)
+    edges = np.asarray(structure.offsets)
     s = np.ones(nd)
     scal = []
     for a, e in zip(edges[:-1], edges[1:]):
@@ -381,16 +530,12 @@ def balance_blocks(unc: UncertainModel, w: ArrayLike) -> UncertainModel:
         sb = np.sqrt(g / h) if (h > 0 and g > 0) else 1.0
         s[a:e] = sb
         scal.append(float(sb))
-    A, B, C, D = (np.asarray(X, float).copy() for X in (M.A, M.B, M.C, M.D))
+    A, B, C, D = (X.copy() for X in M)
     B[:, :nd] /= s[None, :]
     C[:nd] *= s[:, None]
     D[:nd, :] *= s[:, None]
     D[:, :nd] /= s[None, :]
-    M2 = control.ss(A, B, C, D, inputs=ins, outputs=outs, states=list(M.state_labels),
-                    name=M.name)
-    info = dict(unc.info)
-    info["block_scaling"] = scal
-    return UncertainModel(M2, unc.structure, unc.form, info)
+    return (A, B, C, D), scal
 
 
 def close_lft(unc: UncertainModel, deltas: ArrayLike | Sequence) -> control.StateSpace:
@@ -417,6 +562,8 @@ def close_lft(unc: UncertainModel, deltas: ArrayLike | Sequence) -> control.Stat
         On a wrong number of deltas, a real delta outside ``[-1, 1]`` or an
         ill-posed interconnection.
     """
+    import control
+
     deltas = list(deltas) if not np.isscalar(deltas) else [deltas]
     structure = unc.structure
     if len(deltas) != len(structure):
@@ -455,34 +602,55 @@ def perturbed_state_space(
     control.StateSpace
         Inputs ``['V', 'f']``, outputs ``['y', 'v_s']``.
     """
+    import control
+
+    A, B, C, D = perturbed_model(omega, zeta, b_actuator, b_force, c_output, c_sensor, r_omega, r_zeta,
+                                 d_omega, d_zeta)
+    return control.ss(A, B, C, D, inputs=list(INPUTS), outputs=list(OUTPUTS))
+
+
+def perturbed_model(
+    omega: ArrayLike, zeta: ArrayLike, b_actuator: ArrayLike, b_force: ArrayLike,
+    c_output: ArrayLike, c_sensor: ArrayLike, r_omega: float, r_zeta: float,
+    d_omega: ArrayLike, d_zeta: ArrayLike,
+) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """The matrices of :func:`perturbed_state_space`, without python-control.
+
+    Parameters
+    ----------
+    omega, zeta, b_actuator, b_force, c_output, c_sensor : array_like
+        Modal data (:func:`piezofgm.models.statespace.modal_matrices`).
+    r_omega, r_zeta : float
+        Relative ranges of the frequencies and damping ratios.
+    d_omega, d_zeta : array_like
+        Normalised perturbations (``-1 .. 1``) of each mode.
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+        Inputs ``[V, f]``, outputs ``[y, v_s]``.
+
+    Examples
+    --------
+    A frequency 2 raised by 10 %:
+
+    >>> A, *_ = perturbed_model([2.0], [0.0], [1.0], [1.0], [1.0], [1.0], 0.1, 0.1, [1.0], [0.0])
+    >>> round(float(-A[1, 0]), 12)
+    4.84
+    """
     w = np.asarray(omega, float) * (1.0 + r_omega * np.asarray(d_omega, float))
     z = np.asarray(zeta, float) * (1.0 + r_zeta * np.asarray(d_zeta, float))
-    A, B, C, D = modal_matrices(w, z, b_actuator, b_force, c_output, c_sensor)
-    return control.ss(A, B, C, D, inputs=list(INPUTS), outputs=list(OUTPUTS))
+    return modal_matrices(w, z, b_actuator, b_force, c_output, c_sensor)
 
 
 def uncertain_model_to_dataset(unc: UncertainModel, name: str = "M") -> xr.Dataset:
     """Store an :class:`UncertainModel` (matrices plus block structure)."""
-    ds = statespace_to_dataset(unc.M, name)
-    bd = f"{name}_block"
-    st = unc.structure
-    ds = ds.assign_coords({bd: (bd, np.array(st.names, dtype=str),
-                                {"units": "1", "long_name": f"uncertainty blocks of {name}"})})
-    ds[f"{name}_block_kind"] = (bd, np.array(st.kinds, dtype=str),
-                                {"units": "1", "long_name": "block kind (real | complex)"})
-    ds[f"{name}_block_size"] = (bd, np.array(st.sizes, dtype=np.int64),
-                                {"units": "1", "long_name": "channels of the block"})
-    ds[f"{name}_A"].attrs["lft_form"] = unc.form
-    return ds
+    M = unc.M
+    return uncertain_matrices_to_dataset((M.A, M.B, M.C, M.D), list(M.input_labels), list(M.output_labels),
+                                         list(M.state_labels), unc.structure, unc.form, name)
 
 
 def uncertain_model_from_dataset(ds: xr.Dataset, name: str = "M") -> UncertainModel:
     """Read back an :class:`UncertainModel` written by :func:`uncertain_model_to_dataset`."""
     M = statespace_from_dataset(ds, name)
-    bd = f"{name}_block"
-    structure = UncertaintyStructure.from_arrays(
-        [str(s) for s in ds[f"{name}_block_kind"].values],
-        [int(s) for s in ds[f"{name}_block_size"].values],
-        [str(s) for s in ds[bd].values],
-    )
-    return UncertainModel(M, structure, str(ds[f"{name}_A"].attrs.get("lft_form", "exact")))
+    return UncertainModel(M, structure_from_dataset(ds, name), str(ds[f"{name}_A"].attrs.get("lft_form", "exact")))

@@ -44,16 +44,15 @@ from __future__ import annotations
 
 import json
 import re
-from typing import Any, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
-from matplotlib.figure import Figure
 
-from piezofgm.plotting import apply_style
-from piezofgm.plotting.assumptions import plot_assumption_map
-from piezofgm.studies.figures_control import control_figure
 from piezofgm.studies.synthesis_records import OUTCOME_TEXT
 from piezofgm.studies.tables import Table
+
+if TYPE_CHECKING:  # the figures import matplotlib when they are drawn, not at the import of the tables' code
+    from matplotlib.figure import Figure
 
 __all__ = ["ASSUMPTIONS_COLUMNS", "RANKING_COLUMNS", "PAPER_FINDINGS", "PAPER_SCENARIO", "claim_key",
            "is_paper_finding", "verdict", "infeasible_reason", "assumption_map", "scored_findings", "best_scenario", "assumptions", "short_label", "map_status",
@@ -509,6 +508,9 @@ def assumption_figure(table: Table, ranking: Table, *, style: str = "default") -
     >>> len(assumption_figure(m, rank).axes[0].get_yticklabels())
     1
     """
+    from piezofgm.plotting import apply_style
+    from piezofgm.plotting.assumptions import plot_assumption_map
+
     apply_style(style)
     status, _, labels, scenarios = map_status(table)
     best = best_row(ranking.rows)
@@ -595,6 +597,8 @@ def best_figure(figure: str, dataset, ranking: Sequence[Mapping[str, Any]], *,
     if figure not in ("fig05", "fig06", "fig09"):
         raise ValueError(f"figure must be fig05, fig06 or fig09, got {figure!r}")
     best = best_values(ranking)
+    from piezofgm.studies.figures_control import control_figure
+
     fig = control_figure(figure, [dataset], n=float(dataset["n"]), style=style)
     head = fig.get_suptitle()
     fig.suptitle(f"{head}\nscenario {best['best_scenario']} (best: {best['best_holding']} paper findings hold)",

@@ -1,6 +1,7 @@
 """Time the full reproduction, a no-op rerun, each rule, the critical path and the job start-up.
 
-    python benchmarks/bench_pipeline.py [--cores 2] [--configfile extra.yaml] [--keep]
+    python benchmarks/bench_pipeline.py [--cores 2] [--configfile extra.yaml] [--target paper]
+                                        [--label NAME] [--readme] [--keep]
 
 Copies the workflow (Snakefile, workflow/, config/, profiles/) into a
 temporary directory, runs ``snakemake --cores N`` from scratch, then three
@@ -20,7 +21,12 @@ the next ones) and a dry run, and prints
   imports (the script's own import lines, plus ``snakemake.script``, which
   the ``script:`` directive loads), min of 3, per workflow script.
 
-Results also go to benchmarks/out/pipeline.json.
+Results also go to benchmarks/out/pipeline.json (pipeline_<label>.json with
+``--label``). With ``--readme`` the tables are written as Markdown into
+benchmarks/README.md, in the section of the label between the markers
+``<!-- bench_pipeline LABEL begin -->`` and ``<!-- ... end -->`` (appended
+under "Latest measurements" if the label has none yet), with the date, the
+machine, the load average and the commit.
 
 Targets (issue 12): full run <= 60 s and no-op rerun <= 2 s on 2 idle cores.
 """
@@ -182,16 +188,84 @@ def release(work: Path, keep: bool) -> None:
         shutil.rmtree(work, ignore_errors=True)
 
 
+def git_revision() -> str:
+    """The commit of the sources measured (``+dirty`` with uncommitted changes), or ``unknown``."""
+    try:
+        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                             text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
+                               capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return rev + ("+dirty" if dirty else "")
+
+
+def markdown_section(res: dict) -> str:
+    """The Markdown of one measurement: what was run, where and when, the wall times, the job
+    time per rule, the critical path and the start-up of the jobs."""
+    what = " ".join(["snakemake --cores", str(res["cores"]), *res["targets"]]
+                    + (["--configfile", res["configfile"]] if res["configfile"] else []))
+    lines = [f"`{what}` from scratch in a temporary copy of the workflow, measured {res['date']} at "
+             f"{res['commit']} on {res['machine']} ({res['cpu_count']} CPUs, Python {res['python']}; "
+             f"load average {res['load_average_before_after'][0]:.2f} before, "
+             f"{res['load_average_before_after'][1]:.2f} after):",
+             "",
+             "| run | wall time s |", "|---|---|",
+             f"| from scratch ({res['jobs']} jobs) | {res['full_s']:.1f} |",
+             f"| no-op rerun (then) | {res['noop_runs_s'][0]:.2f} ({res['noop_runs_s'][1]:.2f}, "
+             f"{res['noop_runs_s'][2]:.2f}) |",
+             f"| dry run | {res['dry_run_s']:.2f} |",
+             "",
+             "| rule | jobs | job time s | max s | of it start-up s | max RSS MB |", "|---|---|---|---|---|---|"]
+    for rule, r in sorted(res["rules"].items(), key=lambda kv: -kv[1]["total_s"]):
+        lines.append(f"| {rule} | {r['jobs']} | {r['total_s']:.1f} | {r['max_s']:.1f} | {r['startup_s']:.1f} "
+                     f"| {r['max_rss_mb']:.0f} |")
+    tot = (sum(r["jobs"] for r in res["rules"].values()), sum(r["total_s"] for r in res["rules"].values()),
+           sum(r["startup_s"] for r in res["rules"].values()))
+    lines += [f"| all rules | {tot[0]} | {tot[1]:.1f} | | {tot[2]:.1f} | |", "",
+              f"Critical path: {res['critical_path_s']:.1f} s of job time over {len(res['critical_path'])} jobs "
+              "(" + ", ".join(f"{c['rule']} {c['s']:.1f} s" for c in res["critical_path"]) + ")."]
+    return "\n".join(lines) + "\n"
+
+
+def replace_section(text: str, label: str, section: str, anchor: str = "### Latest measurements") -> str:
+    """``text`` with the section of ``label`` (between its markers) replaced by ``section``; a new
+    section goes at the end of the block that starts at ``anchor`` (before the next ``## `` heading).
+
+    >>> t = "# B\\n### Latest measurements\\nintro\\n## Next\\n"
+    >>> t2 = replace_section(t, "paper", "one\\n")
+    >>> t2.count("one"), t2.index("one") < t2.index("## Next")
+    (1, True)
+    >>> replace_section(t2, "paper", "two\\n").count("one"), replace_section(t2, "paper", "two\\n").count("two")
+    (0, 1)
+    """
+    begin, end = f"<!-- bench_pipeline {label} begin -->", f"<!-- bench_pipeline {label} end -->"
+    block = f"{begin}\n{section}{end}\n"
+    if begin in text and end in text:
+        a, b = text.index(begin), text.index(end) + len(end) + 1
+        return text[:a] + block + text[b:]
+    if anchor not in text:
+        return text.rstrip("\n") + "\n\n" + anchor + "\n\n" + block
+    start = text.index(anchor) + len(anchor)
+    nxt = text.find("\n## ", start)
+    at = len(text) if nxt < 0 else nxt + 1
+    return text[:at].rstrip("\n") + "\n\n" + block + "\n" + text[at:]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--configfile", default=None)
+    ap.add_argument("--target", action="append", default=[], help="a target rule or file (repeatable)")
+    ap.add_argument("--label", default=None, help="name of the measurement (output file, README section)")
+    ap.add_argument("--readme", action="store_true", help="write the tables into benchmarks/README.md")
     ap.add_argument("--keep", action="store_true", help="keep the run directory")
     args = ap.parse_args()
+    label = args.label or ("_".join(args.target) or "default")
 
     work = Path(tempfile.mkdtemp(prefix="piezofgm-bench-"))
     copy_workflow(work)
-    smk = [sys.executable, "-m", "snakemake", "--cores", str(args.cores)]
+    smk = [sys.executable, "-m", "snakemake", "--cores", str(args.cores), *args.target]
     if args.configfile:
         smk += ["--configfile", str(Path(args.configfile).resolve())]
 
@@ -238,10 +312,14 @@ def main() -> None:
 
     out = ROOT / "benchmarks" / "out"
     out.mkdir(exist_ok=True)
-    (out / "pipeline.json").write_text(
-        json.dumps(
-            {
+    res = {
                 "cores": args.cores,
+                "targets": args.target,
+                "configfile": args.configfile,
+                "date": time.strftime("%Y-%m-%d"),
+                "commit": git_revision(),
+                "machine": f"{platform.system()} {platform.machine()}",
+                "jobs": len(jobs),
                 "load_average_before_after": [load[0], load_after[0]],
                 "full_s": full,
                 "noop_s": noops[0],
@@ -254,11 +332,13 @@ def main() -> None:
                 "rule_scripts": scripts,
                 "python": platform.python_version(),
                 "cpu_count": os.cpu_count(),
-            },
-            indent=2,
-        )
-        + "\n"
-    )
+    }
+    name = "pipeline.json" if args.label is None and not args.target else f"pipeline_{label}.json"
+    (out / name).write_text(json.dumps(res, indent=2) + "\n")
+    if args.readme:
+        readme = ROOT / "benchmarks" / "README.md"
+        readme.write_text(replace_section(readme.read_text(), label, markdown_section(res)))
+        print(f"benchmarks/README.md: section {label!r} written")
     release(work, args.keep)
 
 

@@ -251,7 +251,7 @@ def _pieces(points: NDArray) -> NDArray:
 
 
 def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: float, *,
-                  rtol: float = 2e-3, scaling_bound: float = 1e4, max_rounds: int = 60,
+                  rtol: float = 2e-3, scaling_bound: float = 1e4, max_rounds: int = 200,
                   seeds: ArrayLike = (), scalings: list = ()) -> AxisCertificate:
     """Prove ``mu(M(j omega)) < level`` on the whole axis, with ``level >= beta`` as small as found.
 
@@ -266,8 +266,9 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
     rtol : float, optional
         Where the LMI has no solution at the level, the level is raised to the
         peak of the bound (to ``rtol / 20``) on a local grid of the uncovered
-        interval, by at least ``rtol / 20``; and by that step after three
-        rounds that do not close the cover.
+        interval, by at least ``rtol / 20``; and by a step after three
+        rounds that do not close the cover (``rtol / 20`` the first time,
+        doubled each time after, up to ``rtol``).
     scaling_bound : float, optional
         Bound of the LMI's scaling coefficients.
     max_rounds : int, optional
@@ -338,7 +339,10 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
             beta = max(float(peak), beta * (1.0 + step))
             w_binding, raises, cuts = w, raises + 1, []
             todo = [w]
-        elif stuck >= 3:  # the cover closes too slowly at this level (certificates of small margin)
+        elif stuck >= 3:  # the cover closes too slowly at this level (certificates of small margin):
+            # raise it by the step, and double the step for the next time (up to rtol), so that a bound
+            # that is flat near the level over a wide band is covered in a few rounds
             beta, raises, cuts, stuck = beta * (1.0 + step), raises + 1, [], 0
+            step = min(2.0 * step, float(rtol))
     raise RuntimeError(f"no cover of the frequency axis at level {beta:.6g} after {max_rounds} rounds "
                        f"({lmis} LMIs): the mu bound is not proven between the frequency samples")

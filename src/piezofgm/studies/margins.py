@@ -44,9 +44,12 @@ def _margin_of(cl, blocks, w: np.ndarray, mp: Mapping, seed: int, k_max: float, 
         return dict(margin=0.0, mu_peak=np.inf, w_peak=np.nan, destab=0.0, dvec=np.zeros(len(blocks)),
                     w=w, mu=np.full(w.size, np.inf), gap=np.nan, lmis=np.zeros(len(LMI_STATUSES), int))
     mu.solver_statuses(reset=True)
-    res = mg.robust_stability_margin(cl, blocks, w, epsilon=float(mp["epsilon"]), search_k_max=k_max,
-                                     search_samples=int(mp["search_samples"]),
-                                     rng=np.random.default_rng(seed))
+    try:
+        res = mg.robust_stability_margin(cl, blocks, w, epsilon=float(mp["epsilon"]), search_k_max=k_max,
+                                         search_samples=int(mp["search_samples"]),
+                                         rng=np.random.default_rng(seed))
+    except RuntimeError as exc:  # a bound not proven: a numerical failure of this loop, named
+        raise RuntimeError(f"{label}: {exc}") from exc
     st = mu.solver_statuses(reset=True)
     lmis = [st.get(k, 0) for k in LMI_STATUSES[:-1]]
     lmis.append(sum(st.values()) - sum(lmis))

@@ -177,13 +177,7 @@ properties:
         default: false
       max_field:
         $ref: "#/$defs/positive"
-        description: >-
-          Largest electric field the actuator layer may carry (V/um). Default: the
-          "maximum operating voltage" of PVDF piezo film, 750 V/mil = 30 V/um (DC,
-          25 C), in Measurement Specialties, Piezo Film Sensors Technical Manual,
-          Table 1 (typical properties; breakdown 80 V/um). A manufacturer's typical
-          figure for thin films, not a property of the paper's 10 mm layers. The claims
-          flag a design whose peak voltage over piezo.thickness exceeds it.
+        description: "Largest electric field the actuator layer may carry (V/um); the claims flag a design whose peak voltage over piezo.thickness exceeds it at loads.impulse. Default: the \"maximum operating voltage\" of PVDF piezo film, 750 V/mil = 30 V/um (DC, 25 C; breakdown 80 V/um), Measurement Specialties, Piezo Film Sensors Technical Manual, Table 1 \"Typical properties of piezo film\". It is a manufacturer's typical figure for thin (9-110 um) films, not a measured property of the paper's 10 mm layers, which the paper does not give."
         default: 30.0
 
   damping:
@@ -588,12 +582,12 @@ properties:
             type: number
             minimum: 0
             maximum: 0.5
-            description: "Complex regularisation of the real blocks (bound of mu for delta + epsilon delta_c, continuous in frequency). 0: the plain real D-G bound, with the crossing frequency of the destabilising search added to the grid; epsilon > 0 needs D scalings of order 1/epsilon^2 and can be very conservative for lightly damped loops."
+            description: "Complex regularisation of the real blocks (bound of mu for delta + epsilon delta_c, continuous in frequency). 0: the plain real D-G bound (proven at every frequency either way, not only on the grid); epsilon > 0 needs D scalings of order 1/epsilon^2 and can be very conservative for lightly damped loops."
             default: 0.0
           search_samples:
             type: integer
             minimum: 0
-            description: Random directions of the destabilising-perturbation search (besides the box vertices).
+            description: "Random directions of the destabilising-perturbation search, scanned from the guaranteed margin up (besides the box vertices and points on its edges, scanned from zero)."
             default: 200
 
   lqr:
@@ -616,11 +610,7 @@ properties:
         default: [1.0e-4, 1.0e-1]
       common_settling_time:
         $ref: "#/$defs/positive"
-        description: >-
-          Settling time (s) that the weight R_common gives the LQR at every n (selection
-          matched): one target for all n, so that the voltages of different n are
-          compared at equal performance. Default: the paper's settling time of its
-          robust controller, 10 s (Sec. 6.4).
+        description: "Settling time (s) that the weight R_common gives the LQR at every n (selection matched): one target for all n, so that the initial voltages of different n are compared at equal performance (\"smaller n needs a larger initial voltage\", Fig. 10). Default: the paper's settling time of its robust controller, 10 s (Sec. 6.4). A target above a case's open-loop settling time cannot be matched (the claim is then untestable)."
         default: 10.0
       Q:
         type: string

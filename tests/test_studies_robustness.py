@@ -202,6 +202,20 @@ def test_a_destabilising_scale_below_the_guarantee_stops_the_stage(modal, reduct
         stability_margins(modal, reduction, {"open_loop": np.zeros(2 * MODES)}, MARGIN_PARAMS)
 
 
+def test_a_bound_not_proven_stops_the_stage_naming_the_loop(modal, reduction, monkeypatch):
+    """A numerical failure of the whole-axis proof (no cover of the frequency axis) is an error that
+    names the stage, n and the controller, not a margin written without its proof."""
+    from piezofgm.robustness import margins as mg_lib
+
+    def unproven(*args, **kwargs):
+        raise RuntimeError("no cover of the frequency axis at level 0.0117 after 200 rounds (200 LMIs)")
+
+    monkeypatch.setattr(mg_lib, "robust_stability_margin", unproven)
+    with pytest.raises(RuntimeError, match=r"^stage margins, n = 2, open_loop: no cover of the "
+                                           r"frequency axis at level 0\.0117"):
+        stability_margins(modal, reduction, {"open_loop": np.zeros(2 * MODES)}, MARGIN_PARAMS)
+
+
 def test_the_margins_artifact_counts_the_lmis_and_holds_the_gap(modal, reduction):
     ds = stability_margins(modal, reduction, {"open_loop": np.zeros(2 * MODES)}, MARGIN_PARAMS)
     gap = float(ds["margin_gap"].sel(controller="open_loop"))

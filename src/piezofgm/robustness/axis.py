@@ -265,10 +265,10 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
         Starting level (e.g. the peak of a bound on frequency samples).
     rtol : float, optional
         Where the LMI has no solution at the level, the level is raised to the
-        peak of the bound (to ``rtol / 20``) on a local grid of the uncovered
-        interval, by at least ``rtol / 20``; and by a step after three
-        rounds that do not close the cover (``rtol / 20`` the first time,
-        doubled each time after, up to ``rtol``).
+        peak of the bound (to the relative step) on a local grid of the
+        uncovered interval, by at least the step; and by the step after three
+        rounds that do not close the cover. The step is ``rtol / 20`` and
+        doubles after each such stall, up to ``rtol``.
     scaling_bound : float, optional
         Bound of the LMI's scaling coefficients.
     max_rounds : int, optional

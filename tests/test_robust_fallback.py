@@ -5,11 +5,14 @@ returns the first verified controller; the error lists every search. Hand
 case: ``x' = -x + w + f``, ``z = c x``, ``y = x`` (the control has no effect):
 the worst norm over ``|delta| <= 1`` is ``1 / (1 - c)`` for ``c < 1``, and no
 controller exists for ``c >= 1``. The beam designs at n = 2 with the paper's
-Eq. (46) bound and with uniform 0.5 % damping need the fallbacks (the default
-per-block search reports them infeasible) and must come out certified.
+Eq. (46) bound and with uniform 0.5 % damping (whose per-block searches from
+the internal scale failed, before the D-K iteration started from the scalar
+optimum) must come out certified.
 """
 
 from __future__ import annotations
+
+import json
 
 import control
 import numpy as np
@@ -41,7 +44,7 @@ def test_the_error_lists_every_search_tried():
         robust_hinfsyn_lmi(hand_plant(1.5), 1, 1, [UncertaintyBlock("real", 1)], multiplier="per_block",
                            certify_infeasibility=False)
     msg = str(exc.value)
-    assert "after 4 multiplier searches" in msg
+    assert "after 5 multiplier searches" in msg
     for i, step in enumerate(search_plan("per_block", 1e3, 7)):
         assert f"[{i + 1}] {step['multiplier']} multiplier, beta in [1/{step['beta_range']:.3g}" in msg
     with pytest.raises(SynthesisError, match="after 1 multiplier searches"):
@@ -51,15 +54,16 @@ def test_the_error_lists_every_search_tried():
 
 def test_searches_of_one_prescaling_share_their_levels(monkeypatch):
     # One real block: the per-block and the scalar searches prescale alike, so the
-    # four searches of the plan share the levels solved before any rescaling.
-    # c = 1.5 has no certified controller. Searches 1 and 3 solve the grid
+    # five searches of the plan share the levels solved before any rescaling.
+    # c = 1.5 has no certified controller. Searches 1, 2 and 4 solve the grid
     # [-3, 3] in steps of 1 (log10 of the internal scale, 7 points, all
-    # infeasible), searches 2 and 4 the grid [-6, 6] in steps of 0.5 (25 points,
-    # the 7 among them), whose best level lies inside it (at -5.5, with the
-    # Lyapunov bound of the LMIs), so that neither extends it before it
-    # rescales. Shared: search 2 reuses 7 points, search 3 all 7, search 4 all
-    # 25 of search 2's: 39 solves fewer, and the same searches with the same
-    # outcome.
+    # infeasible: the walk from the centre finds nothing feasible near it and
+    # solves the whole grid), searches 3 and 5 the grid [-6, 6] in steps of 0.5
+    # (25 points, the 7 among them), whose best level lies inside it (at -5.5,
+    # with the Lyapunov bound of the LMIs), so that neither extends it before it
+    # rescales. Shared: search 2 reuses all 7 points of search 1, search 3 7,
+    # search 4 all 7, search 5 all 25 of search 3's: 46 solves fewer, and the
+    # same searches with the same outcome.
     import piezofgm.synthesis.robust as robust
     from piezofgm.synthesis.lmis import LMIProblem
 
@@ -74,7 +78,7 @@ def test_searches_of_one_prescaling_share_their_levels(monkeypatch):
 
     def run():
         solves.clear()
-        with pytest.raises(SynthesisError, match="after 4 multiplier searches") as exc:
+        with pytest.raises(SynthesisError, match="after 5 multiplier searches") as exc:
             robust_hinfsyn_lmi(hand_plant(1.5), 1, 1, [UncertaintyBlock("real", 1)], multiplier="per_block",
                                certify_infeasibility=False)
         return str(exc.value), len(solves)
@@ -84,15 +88,17 @@ def test_searches_of_one_prescaling_share_their_levels(monkeypatch):
     monkeypatch.setattr(robust, "_solve_once", lambda *a, **k: real_once(*a, **{**k, "memos": None}))
     plain_msg, plain = run()
     assert shared_msg == plain_msg
-    assert plain - shared == 39
+    assert plain - shared == 46
 
 
 def test_search_plan_widens_and_falls_back():
     plan = search_plan("per_block", 1e3, 5)
-    assert [p["multiplier"] for p in plan] == ["per_block", "per_block", "scalar", "scalar"]
-    assert plan[1]["beta_range"] == plan[3]["beta_range"] == 1e6 and plan[1]["start"] == "grid"
+    assert [p["multiplier"] for p in plan] == ["per_block", "per_block", "per_block", "scalar", "scalar"]
+    # the D-K iteration from the scalar optimum first, then from the internal scale
+    assert [p["start"] for p in plan[:3]] == ["scalar", "scale", "grid"]
+    assert plan[2]["beta_range"] == plan[4]["beta_range"] == 1e6
     # at least one point per half decade on the wide grid: log10(1e6^2) = 12 decades
-    assert plan[3]["beta_grid"] == 25
+    assert plan[4]["beta_grid"] == 25
     assert search_plan("scalar", 10.0, 50)[1]["beta_grid"] == 50
     assert len(search_plan("per_block", 1e3, 5, fallback=False)) == 1
 
@@ -136,3 +142,9 @@ def test_design_with_the_papers_bound_at_n2_is_certified():
 def test_design_under_uniform_half_percent_damping_at_n2_is_certified():
     red, ds = _robust_design({"damping": {"method": "uniform", "ratio": 0.005}})
     _assert_certified(ds, 0.02)
+    # by the first search of the plan, the D-K iteration from the scalar optimum: the
+    # per-block searches from the internal scale fail here (one ends in a solver
+    # failure, the other with no controller passing the verification), and the
+    # scalar fallback's level is eight times higher
+    info = json.loads(ds.attrs["synthesis_info"])
+    assert info["search_attempt"] == 0

@@ -462,6 +462,20 @@ def test_dk_multiplier_step_certifies_the_fixed_loop():
     assert _scaled_norm(CL, 2, beta, alpha * (1 + 1e-4)) <= 1.0 + 1e-6
 
 
+def test_per_block_level_is_never_above_the_scalar_optimum():
+    # the per-block search starts its D-K iteration from the scalar optimum and never
+    # raises the level: its LMI optimum is at most the scalar search's (the scalar
+    # multiplier is one point of the per-block set), and a search that returns has
+    # a controller verified at its own level
+    P = modal_uncertain_plant()
+    blocks = [UncertaintyBlock("real", 1), UncertaintyBlock("real", 1)]
+    _, _, a_s, info_s = robust_hinfsyn_lmi(P, 1, 1, blocks, multiplier="scalar")
+    _, _, a_b, info_b = robust_hinfsyn_lmi(P, 1, 1, blocks, multiplier="per_block")
+    assert info_b["search_attempts"][0]["start"] == "scalar" and info_b["search_attempt"] == 0
+    assert info_b["lmi_optimum"] <= info_s["lmi_optimum"] * (1 + 1e-6)
+    assert info_b["verification"]["robustly_stable"] and info_s["verification"]["robustly_stable"]
+
+
 def test_robust_per_block_certificate_on_perturbed_plants():
     # the per-block (D-K) controller's bound holds on plants with delta closed on the
     # plant itself, at the vertices and at random interior points

@@ -9,8 +9,12 @@ claim about the robust controller. A design that depends on where a badly
 scaled solve happened to stop fails here.
 
 The Eq. (46)-bound design (``reduction.error_bound.kind: paper``) does not
-meet this yet: its D-K iteration takes another path under the perturbed
-settings (alpha 5 % apart), so it is not among the cases until its LMIs are
+meet this yet. Its D-K iteration, started from the scalar optimum, ends 0.27 %
+apart under the perturbed settings (5 % when it started from the internal
+scale), and the back-off then rebuilds its controllers from nearly singular
+``I - X Y`` (condition numbers 1e8-1e12): under the perturbed settings the
+best-conditioned candidate fails the verification and the next one passes,
+so alpha ends 0.9 % apart. It is not among the cases until the back-off is
 conditioned as well.
 """
 

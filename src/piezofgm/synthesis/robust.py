@@ -110,9 +110,10 @@ def robust_hinfsyn_lmi(
         Tolerance of the golden-section refinement on ``log10(beta)`` (default 0.05).
     dk_iterations : int, optional
         Maximum number of D-K iterations of the per-block search (default 4). It
-        starts from the internal scale, at which the prescaling has balanced every
-        block (from the best point of the coarse scalar grid if that point is
-        infeasible); each iteration computes, for the controller of the current
+        starts from the optimum of one scalar multiplier (the fallbacks of
+        :func:`search_plan`: from the internal scale, at which the per-block
+        prescaling has balanced every block, or from the best point of a coarse
+        scalar grid); each iteration computes, for the controller of the current
         multipliers, the per-block multipliers that minimise the certified level of
         that closed loop (an analysis LMI in the Lyapunov matrix, the multipliers and
         alpha), then re-synthesises with them; the level never increases.
@@ -236,7 +237,8 @@ def robust_hinfsyn_lmi(
     if prove and multiplier == "per_block" and len(plan) > 1:
         scalar_proof = multiplier_obstruction(A, B, C, D, sizes, nmeas, ncon, "scalar")
         if scalar_proof is not None:
-            plan = [step for step in plan if step["multiplier"] != "scalar"]
+            # a D-K iteration from the scalar optimum has no start either
+            plan = [step for step in plan if step["multiplier"] != "scalar" and step["start"] != "scalar"]
     tried: list[dict[str, Any]] = []
     # the searches of the plan with the same prescaling share the LMI levels they
     # solved before any rescaling: a fresh Core is the same for each of them
@@ -319,12 +321,14 @@ def search_plan(multiplier: str, beta_range: float, beta_grid: int, *,
                 fallback: bool = True) -> list[dict[str, Any]]:
     """The multiplier searches :func:`robust_hinfsyn_lmi` tries, in order.
 
-    The configured search first; with ``fallback``, if it gives no certified
-    controller: one multiplier per block with the D-K iteration started from
-    the best point of a coarse scalar grid over the squared range (per_block
-    only), then one scalar multiplier on the configured grid (per_block
-    only), then one scalar multiplier on a wider and finer grid (range
-    squared, one point per half decade at least).
+    The configured search first: for ``per_block``, the D-K iteration started
+    from the optimum of one scalar multiplier (its coarse grid, then the golden
+    section), in the scalar search's prescaling. With ``fallback``, if it gives
+    no certified controller: for ``per_block``, the D-K iteration from the
+    internal scale of the per-block prescaling, then from the best point of a
+    coarse scalar grid over the squared range, then one scalar multiplier on
+    the configured grid; for both, one scalar multiplier on a wider and finer
+    grid (range squared, one point per half decade at least).
 
     Parameters
     ----------
@@ -341,30 +345,33 @@ def search_plan(multiplier: str, beta_range: float, beta_grid: int, *,
     -------
     list of dict
         Keyword arguments ``multiplier``, ``beta_range``, ``beta_grid``,
-        ``start`` (``scale``: D-K from the internal scale; ``grid``: from the
-        coarse grid's best point) of each search.
+        ``start`` (``scalar``: D-K from the scalar optimum; ``scale``: from the
+        internal scale; ``grid``: from the coarse grid's best point) of each search.
 
     Examples
     --------
     >>> [(p["multiplier"], p["beta_range"], p["beta_grid"], p["start"]) for p in search_plan("per_block", 1e3, 5)]
-    [('per_block', 1000.0, 5, 'scale'), ('per_block', 1000000.0, 25, 'grid'), ('scalar', 1000.0, 5, 'scale'), ('scalar', 1000000.0, 25, 'scale')]
+    [('per_block', 1000.0, 5, 'scalar'), ('per_block', 1000.0, 5, 'scale'), ('per_block', 1000000.0, 25, 'grid'), ('scalar', 1000.0, 5, 'scale'), ('scalar', 1000000.0, 25, 'scale')]
     >>> len(search_plan("scalar", 1e3, 5)), len(search_plan("scalar", 1e3, 5, fallback=False))
     (2, 1)
     """
     wide = float(beta_range) ** 2
     wide_grid = max(int(beta_grid), int(math.ceil(4 * math.log10(wide))) + 1)
-    plan = [dict(multiplier=multiplier, beta_range=float(beta_range), beta_grid=int(beta_grid), start="scale")]
+    first = "scalar" if multiplier == "per_block" else "scale"
+    plan = [dict(multiplier=multiplier, beta_range=float(beta_range), beta_grid=int(beta_grid), start=first)]
     if not fallback:
         return plan
     if multiplier == "per_block":
-        plan += [dict(multiplier="per_block", beta_range=wide, beta_grid=wide_grid, start="grid"),
+        plan += [dict(multiplier="per_block", beta_range=float(beta_range), beta_grid=int(beta_grid), start="scale"),
+                 dict(multiplier="per_block", beta_range=wide, beta_grid=wide_grid, start="grid"),
                  dict(multiplier="scalar", beta_range=float(beta_range), beta_grid=int(beta_grid), start="scale")]
     plan.append(dict(multiplier="scalar", beta_range=wide, beta_grid=wide_grid, start="scale"))
     return plan
 
 
 def _describe(step: Mapping[str, Any]) -> str:
-    start = ", D-K from the grid's best point" if step["multiplier"] == "per_block" and step["start"] == "grid" else ""
+    start = {"grid": ", D-K from the grid's best point", "scalar": ", D-K from the scalar optimum"}.get(
+        step["start"], "") if step["multiplier"] == "per_block" else ""
     return (f"{step['multiplier']} multiplier, beta in [1/{step['beta_range']:.3g}, {step['beta_range']:.3g}] "
             f"x internal scale on {step['beta_grid']} grid points{start}")
 
@@ -387,7 +394,10 @@ def _solve_once(P, nmeas, ncon, structure: UncertaintyStructure, *, multiplier: 
     # With one multiplier for all blocks, the internal prescaling must be common to all
     # uncertainty channels so that the scalar multiplier stays scalar in the units of P;
     # per-block multipliers use one prescaling per block (better conditioned).
-    scale_groups = sizes if multiplier == "per_block" else ([sum(sizes)] if sizes else [])
+    # A D-K iteration started from the scalar optimum (start 'scalar') searches in the
+    # scalar search's prescaling.
+    common = multiplier == "scalar" or start == "scalar"
+    scale_groups = ([sum(sizes)] if sizes else []) if common else sizes
     core = Core(P, nmeas, ncon, scale_groups, eps)
     memo = None if memos is None else memos.setdefault(tuple(scale_groups), ({}, {}))
     try:
@@ -547,7 +557,8 @@ class MultiplierSearch:
             dk_iterations: int, dk_rtol: float, start: str = "scale") -> tuple[np.ndarray, float]:
         """Multipliers (``log10``, scaled units) and the optimal level at them.
 
-        ``start``: ``scale`` starts the per-block D-K iteration from the internal
+        ``start``: ``scalar`` starts the per-block D-K iteration from the optimum
+        of one scalar multiplier (:meth:`grid_search`), ``scale`` from the internal
         scale when it is feasible there, ``grid`` always from the best point of
         the coarse scalar grid."""
         nb = self.nb
@@ -570,6 +581,10 @@ class MultiplierSearch:
         self.rescale(self.evaluate(np.zeros(nb)))
         a0 = self.evaluate(np.zeros(nb))
         dk = multiplier == "per_block" and nb > 1
+        if dk and start == "scalar":
+            # per-block multipliers: D-K iteration from the optimum of one scalar multiplier
+            log_b, a_s = self.grid_search(grid, False, beta_tol, dk_iterations, dk_rtol)
+            return self.dk_iteration(log_b, a_s, dk_iterations, dk_rtol)
         if dk and np.isfinite(a0) and start == "scale":
             # per-block multipliers: D-K iteration from the internal scale
             return self.dk_iteration(np.zeros(nb), a0, dk_iterations, dk_rtol)
@@ -579,8 +594,32 @@ class MultiplierSearch:
         """Levels on the coarse grid of one scalar multiplier, the grid extended (up
         to three steps, in place) while the best point is at its edge."""
         nb = self.nb
-        vals = [self.evaluate(np.full(nb, x)) for x in grid]
-        k = int(np.argmin(vals))
+        vals = [math.inf] * len(grid)
+        done: set[int] = set()
+
+        def at(j: int) -> float:
+            if j not in done:
+                done.add(j)
+                vals[j] = self.evaluate(np.full(nb, grid[j]))
+            return vals[j]
+
+        # from the point nearest the internal scale, downhill to a local minimum of the
+        # grid: the far ends of the range, where the LMI is worst conditioned, are
+        # solved only if the levels lead there (or if no point near the centre is feasible)
+        k = int(np.argmin(np.abs(np.asarray(grid))))
+        for j in (k - 1, k, k + 1):
+            if 0 <= j < len(grid):
+                at(j)
+        if not any(np.isfinite(vals[j]) for j in done):
+            for j in range(len(grid)):
+                at(j)
+        while True:
+            k = int(np.argmin(vals))
+            fresh = [j for j in (k - 1, k + 1) if 0 <= j < len(grid) and j not in done]
+            if not fresh:
+                break
+            for j in fresh:
+                at(j)
         step = grid[1] - grid[0]
         for _ in range(3):  # optimum at the edge of the grid: extend it
             if not np.isfinite(vals[k]) or 0 < k < len(grid) - 1:

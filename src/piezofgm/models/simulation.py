@@ -477,7 +477,7 @@ def diagonal_blocks(A: ArrayLike) -> list[NDArray[np.intp]]:
     return sorted((np.flatnonzero(labels == k) for k in range(count)), key=lambda b: int(b[0]))
 
 
-def spectral_abscissa_batch(A: ArrayLike) -> NDArray[np.float64]:
+def spectral_abscissa_batch(A: ArrayLike, blocks: list[NDArray[np.intp]] | None = None) -> NDArray[np.float64]:
     """Largest real part of the eigenvalues of each matrix of a stack.
 
     The eigenvalues are those of the irreducible diagonal blocks
@@ -488,6 +488,10 @@ def spectral_abscissa_batch(A: ArrayLike) -> NDArray[np.float64]:
     Parameters
     ----------
     A : array_like, shape (S, n, n)
+    blocks : list of ndarray of int, optional
+        The blocks of :func:`diagonal_blocks` of a stack whose nonzero pattern
+        contains that of ``A`` (e.g. of a pattern computed once for many
+        calls); default: those of ``A``.
 
     Returns
     -------
@@ -504,7 +508,8 @@ def spectral_abscissa_batch(A: ArrayLike) -> NDArray[np.float64]:
     A = _as_stack(A, "A", 3)
     S, n = A.shape[0], A.shape[-1]
     out = np.full(S, -np.inf)
-    blocks = diagonal_blocks(A) if n > 2 else [np.arange(n)]
+    if blocks is None:
+        blocks = diagonal_blocks(A) if n > 2 else [np.arange(n)]
     if len(blocks) == 1:
         return np.linalg.eigvals(A).real.max(axis=-1) if n else out
     for size in sorted({b.size for b in blocks}):

@@ -45,7 +45,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from piezofgm.models import simulation
-from piezofgm.models.interconnect import lower_lft_data, upper_lft_data
+from piezofgm.models.interconnect import _check_well_posed, lower_lft_data
 from piezofgm.models.statespace import feedback_plant_data, model_matrices
 from piezofgm.models.uncertainty import UncertaintyStructure
 from piezofgm.robustness.axis import certify_level, pole_residue_form
@@ -194,10 +194,30 @@ class MarginResult:
 
 def _closed_state_matrices(A: NDArray, B1: NDArray, C1: NDArray, D11: NDArray,
                            structure: UncertaintyStructure, deltas: NDArray) -> NDArray:
-    """State matrices of ``F_u`` for a batch of per-block real deltas ``(S, nblocks)``."""
+    """State matrices of ``F_u`` for a batch of per-block real deltas ``(S, nblocks)``.
+
+    ``A + B1 (I - Delta D11)^-1 Delta C1`` (the formula of
+    :func:`~piezofgm.models.interconnect.upper_lft_data`, with its
+    well-posedness check, without its general-purpose bookkeeping: the
+    destabilising search calls this thousands of times).
+    """
     vals = structure.channel_values(np.atleast_2d(deltas))
-    Dl = vals[:, :, None] * np.eye(vals.shape[1])[None]
-    return upper_lft_data(A, B1, C1, D11, Dl, vals.shape[1])[0]
+    q = vals.shape[1]
+    Dl = vals[:, :, None] * np.eye(q)[None]
+    DkD22 = Dl @ D11
+    E = np.eye(q) - DkD22
+    # |Delta D11| <= max|delta| |D11| = r: for r <= 1/2 the singular values of E lie in [1/2, 3/2], which
+    # passes the check; the others are checked
+    doubt = np.flatnonzero(np.abs(vals).max(axis=1, initial=0.0) * np.linalg.norm(D11, 2) > 0.5) if q else []
+    if len(doubt) and np.any(DkD22[doubt]):
+        _check_well_posed(E[doubt], DkD22[doubt], (len(doubt),))
+    return A + (B1 @ np.linalg.solve(E, Dl)) @ C1
+
+
+def _coupling_blocks(A: NDArray, B1: NDArray, C1: NDArray) -> list[NDArray[np.intp]]:
+    """Diagonal blocks (:func:`~piezofgm.models.simulation.diagonal_blocks`) shared by every ``A + B1 X C1``."""
+    pattern = (A != 0) | ((np.abs(B1) @ np.abs(C1)) != 0)
+    return simulation.diagonal_blocks(pattern[None].astype(float))
 
 
 def _fast_loop(A: NDArray, B1: NDArray, C1: NDArray, keep_rtol: float = 1e-12) -> tuple[NDArray, NDArray, NDArray]:
@@ -375,11 +395,13 @@ def destabilizing_search(
     Af, Bf, Cf = _fast_loop(A, B1, C1, keep_rtol=1e-6)
 
     def unstable_on(Am, Bm, Cm):
+        blocks = _coupling_blocks(Am, Bm, Cm)
+
         def unstable(scales: NDArray, dd: NDArray) -> NDArray:
             if dd.shape[0] == 0:
                 return np.zeros(0, dtype=bool)
             Acl = _closed_state_matrices(Am, Bm, Cm, D11, bl, dd * np.asarray(scales)[:, None])
-            return simulation.spectral_abscissa_batch(Acl) >= 0
+            return simulation.spectral_abscissa_batch(Acl, blocks) >= 0
         return unstable
 
     fast, full = unstable_on(Af, Bf, Cf), unstable_on(A, B1, C1)

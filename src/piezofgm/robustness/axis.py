@@ -301,19 +301,40 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
     w_binding = np.nan
     todo = list(np.asarray(seeds, dtype=float).reshape(-1))
     step, stuck = float(rtol) / 20.0, 0
+    hits = np.zeros(0, dtype=int)  # pieces each certificate covered (the most useful are tried first)
+    known: dict[float, int] = {}  # at this level: point -> certificates tried there in vain (-1: one is good)
     for rnd in range(int(max_rounds)):
+        if not cuts:
+            known = {}
         while len(cuts) < len(certs):
             D, G = certs[len(cuts)]
             cuts.append(crossings(form, beta, D, G, rhos[len(cuts)]))
-        use = [i for i, c in enumerate(cuts) if c is not None]
+        use = np.array([i for i, c in enumerate(cuts) if c is not None], dtype=int)
+        hits = np.concatenate([hits, np.zeros(len(certs) - hits.size, dtype=int)])
         pts = np.unique(np.concatenate([[0.0]] + [cuts[i] for i in use]))
         rep = _pieces(pts)
-        Ds = np.stack([certs[i][0] for i in use])
-        Gs = np.stack([certs[i][1] for i in use])
-        tol = 1e-10 * beta**2 * np.linalg.norm(Ds, 2, axis=(1, 2)) + np.array([rhos[i] for i in use])
-        Ms = np.concatenate([form.samples(rep), form.D[None].astype(complex)])  # the pieces, then infinity
-        good = _popov_many(Ms, beta, Ds, Gs) < -tol[:, None]
-        covered, inf_ok = good[:, :-1].any(axis=0), bool(good[:, -1].any())
+        points = np.concatenate([rep, [np.inf]])  # the pieces, then infinity
+        tried = np.array([known.get(float(w), 0) for w in points])
+        good = tried < 0
+        todo_pts = np.flatnonzero(~good)
+        Ms = np.empty((points.size, q, q), dtype=complex)
+        fin = todo_pts[todo_pts < rep.size]
+        Ms[fin] = form.samples(rep[fin])
+        Ms[-1] = form.D
+        # each usable certificate on the points not covered yet where it was not tried (a point's
+        # Popov value does not depend on the pieces, only on the level: kept until the level changes)
+        for i in use[np.argsort(-hits[use], kind="stable")]:
+            idx = todo_pts[~good[todo_pts] & (tried[todo_pts] <= i)]
+            if idx.size == 0:
+                continue
+            D, G = certs[i]
+            tol = 1e-10 * beta**2 * np.linalg.norm(D, 2) + rhos[i]
+            ok = _popov_many(Ms[idx], beta, D[None], G[None])[0] < -tol
+            good[idx[ok]] = True
+            hits[i] += np.count_nonzero(ok)
+        for k in todo_pts:
+            known[float(points[k])] = -1 if good[k] else len(certs)
+        covered, inf_ok = good[:-1], bool(good[-1])
         runs = _runs(rep, ~covered)
         need = [(w, w, w) for w in todo] + runs + ([(np.inf,) * 3] if not inf_ok else [])
         todo = []

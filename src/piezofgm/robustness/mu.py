@@ -106,23 +106,28 @@ def _real_embed(H: NDArray) -> NDArray:
 
 
 #: Clarabel settings of the scaling LMIs: the block-diagonal scaling constraints
-#: are kept whole (no chordal splitting into many small cones), and moderate
-#: tolerances suffice because every certificate is verified independently; one
+#: are kept whole (no chordal splitting into many small cones); loose tolerances
+#: and no iterative refinement of the KKT solves, because every certificate is
+#: verified independently (:meth:`_MuLMI._check`), so the solver's accuracy only
+#: decides which scalings are tried, never what is proven (a tolerance of 1e-7
+#: left a third of the solves ``AlmostSolved`` and cost twice the time); one
 #: thread (the LMIs are small, and pipeline jobs run in parallel).
 _CLARABEL_OPTIONS = {
     "verbose": False,
     "chordal_decomposition_enable": False,
     "max_threads": 1,
-    "tol_gap_abs": 1e-7,
-    "tol_gap_rel": 1e-7,
-    "tol_feas": 1e-7,
+    "tol_gap_abs": 1e-5,
+    "tol_gap_rel": 1e-5,
+    "tol_feas": 1e-5,
+    "iterative_refinement_enable": False,
 }
 
 #: A solution whose largest eigenvalue ``t`` is within this fraction of the largest
-#: scaling coefficient of 0 did not decide feasibility: it is solved again at
-#: ``_TIGHT_TOL`` (scalings near the bound make the LMI badly scaled).
+#: scaling coefficient (times :meth:`_MuLMI.unit`) of 0 did not decide
+#: feasibility: it is solved again at ``_TIGHT_TOL`` (scalings near the bound
+#: make the LMI badly scaled).
 _INCONCLUSIVE = 1e-7
-_TIGHT_TOL = 1e-10
+_TIGHT_TOL = 1e-8
 
 
 def _svec_index(n: int) -> tuple[NDArray, NDArray, NDArray]:
@@ -232,21 +237,24 @@ class _MuLMI:
 
         ``(None, nan)`` on a solver failure, after one retry with
         :data:`~piezofgm.synthesis.checks.CLARABEL_RETRY` (the problem is always
-        feasible: ``t`` is free); ``tol`` overrides the tolerances.
+        feasible: ``t`` is free); ``tol`` overrides the tolerances (below 1e-6
+        with iterative refinement). The cone program is solved in units of
+        :meth:`unit`; ``t`` is returned in the LMI's own.
         """
         import clarabel
 
         ii, jj, wt = self._sv
-        F = self.coefficient_matrices(M, beta)  # (nd + ng, N, N)
+        unit = self.unit(beta)
+        F = self.coefficient_matrices(M, beta) / unit  # (nd + ng, N, N), t in units of beta^2
         top = np.hstack([F[:, ii, jj].T * wt[:, None], -self._t_col])  # s = t svec(I) - sum_k x_k svec(F_k)
         A = self._sparse.csc_matrix(np.vstack([top, self._A_fixed]))
         opts = dict(_CLARABEL_OPTIONS)
         if tol is not None:
-            opts.update(tol_gap_abs=tol, tol_gap_rel=tol, tol_feas=tol)
+            opts.update(tol_gap_abs=tol, tol_gap_rel=tol, tol_feas=tol, iterative_refinement_enable=tol < 1e-6)
         make = {"psd": clarabel.PSDTriangleConeT, "soc": clarabel.SecondOrderConeT,
                 "nonneg": clarabel.NonnegativeConeT}
         cones = [make[kind](dim) for kind, dim in self._cones]
-        for attempt in (opts, {**opts, **CLARABEL_RETRY}):
+        for attempt in (opts, {**opts, **CLARABEL_RETRY, "iterative_refinement_enable": True}):
             settings = clarabel.DefaultSettings()
             for k, v in attempt.items():
                 setattr(settings, k, v)
@@ -254,8 +262,27 @@ class _MuLMI:
             z = np.asarray(sol.x, dtype=float)
             self.statuses[str(sol.status)] = self.statuses.get(str(sol.status), 0) + 1
             if str(sol.status) in ("Solved", "AlmostSolved") and np.all(np.isfinite(z)):
-                return z[:-1], float(z[-1])
+                return z[:-1], float(z[-1]) * unit
         return None, np.nan
+
+    @staticmethod
+    def unit(beta: float) -> float:
+        """The scale of ``t`` in the cone program at level ``beta`` (of ``M`` of norm 1): ``beta^2``.
+
+        Where ``mu`` is far below ``sigma_max`` (real blocks; the ``G`` terms
+        cancel most of ``M^H D M``) the LMI's eigenvalues that decide
+        feasibility are of the order of ``beta^2 D``, not of ``D``: measured in
+        units of 1, they sit at the solver's tolerance (ends ``AlmostSolved``,
+        wrong decisions at the peak). Dividing the LMI by ``beta^2`` (at least
+        1e-4) measures ``t`` against ``beta^2 D``: the same scalings, a
+        well-scaled program.
+        """
+        return max(float(beta) ** 2, 1e-4)
+
+    def _inconclusive(self, M: NDArray, beta: float, x: NDArray | None, t: float) -> bool:
+        """A solution that does not verify with ``t`` within :data:`_INCONCLUSIVE` of 0 (see :meth:`unit`)."""
+        return (x is not None and not self._check(M, beta, x)
+                and abs(t) <= _INCONCLUSIVE * self.unit(beta) * np.abs(x).max())
 
     def coefficient_matrices(self, M: NDArray, beta: float) -> NDArray:
         """Real embeddings ``F_k`` of the LMI's coefficients at ``(M, beta)``, shape ``(nd + ng, N, N)``.
@@ -336,7 +363,7 @@ class _MuLMI:
         if self._check(Mn, bn, xb):
             return True, self.scalings(xb, scale)
         x, t = self._solve(Mn, bn)
-        if x is not None and not self._check(Mn, bn, x) and abs(t) <= _INCONCLUSIVE * np.abs(x).max():
+        if self._inconclusive(Mn, bn, x, t):
             # t within the solver's accuracy of 0 (relative to the scalings' size): decide at tight tolerances
             x, t = self._solve(Mn, bn, tol=_TIGHT_TOL)
         if x is None:
@@ -360,7 +387,7 @@ class _MuLMI:
             return np.eye(self.n, dtype=complex), np.zeros((self.n, self.n), dtype=complex)
         Mn, bn = M / scale, beta / scale
         x, t = self._solve(Mn, bn)
-        if x is not None and not self._check(Mn, bn, x) and abs(t) <= _INCONCLUSIVE * np.abs(x).max():
+        if self._inconclusive(Mn, bn, x, t):
             x, t = self._solve(Mn, bn, tol=_TIGHT_TOL)
         if x is not None and self._check(Mn, bn, x):
             return self.scalings(x, scale)

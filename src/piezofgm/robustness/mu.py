@@ -228,6 +228,21 @@ class _MuLMI:
         self._q = np.zeros(nz)
         self._q[-1] = 1.0
         self._P = sparse.csc_matrix((nz, nz))
+        # A = [top; fixed] as CSC with the top block's structural nonzeros (those of a generic M; e.g.
+        # the real embedding's (i, n + i) entries are 0 for every M): a solve only writes their values
+        rng = np.random.default_rng(0)
+        generic = rng.standard_normal((self.n, self.n)) + 1j * rng.standard_normal((self.n, self.n))
+        F = self.coefficient_matrices(generic, 0.5)
+        top = np.hstack([F[:, ii, jj].T * wt[:, None], -self._t_col])
+        A = sparse.csc_matrix(np.vstack([top, self._A_fixed]))
+        A.sort_indices()
+        cols = np.repeat(np.arange(nz), np.diff(A.indptr))
+        top = A.indices < m0
+        self._A_template = A
+        self._A_top = np.flatnonzero(top)                  # where the top block sits in A.data
+        self._A_top_index = (A.indices[top], cols[top])    # its (row, column) in the top block
+        self._A_top_zero = np.ones((m0, nz), dtype=bool)  # entries of the top block left out
+        self._A_top_zero[self._A_top_index] = False
         self._sparse = sparse
         self._cache: list[NDArray] = []
         self.statuses: dict[str, int] = {}
@@ -247,7 +262,11 @@ class _MuLMI:
         unit = self.unit(beta)
         F = self.coefficient_matrices(M, beta) / unit  # (nd + ng, N, N), t in units of beta^2
         top = np.hstack([F[:, ii, jj].T * wt[:, None], -self._t_col])  # s = t svec(I) - sum_k x_k svec(F_k)
-        A = self._sparse.csc_matrix(np.vstack([top, self._A_fixed]))
+        if np.any(top[self._A_top_zero]):  # not generic after all
+            A = self._sparse.csc_matrix(np.vstack([top, self._A_fixed]))
+        else:
+            A = self._A_template.copy()
+            A.data[self._A_top] = top[self._A_top_index]
         opts = dict(_CLARABEL_OPTIONS)
         if tol is not None:
             opts.update(tol_gap_abs=tol, tol_gap_rel=tol, tol_feas=tol, iterative_refinement_enable=tol < 1e-6)
@@ -343,8 +362,11 @@ class _MuLMI:
     def certified(self, M: NDArray, beta: float) -> tuple[bool, tuple[NDArray, NDArray] | None]:
         """True only if a scaling certificate at ``beta`` verifies numerically.
 
-        Cheap candidates are tried first (the last certificates found, a
-        balanced diagonal D with G = 0); then the LMI is solved. The
+        Cheap candidates are tried first (the last certificates found and,
+        for a structure of complex blocks only, a balanced diagonal D); then
+        the LMI is solved (with real blocks a D-only scaling certifies where
+        the complex bound is below ``beta``, which the bisections of real mu
+        hardly ask: none of 328 in the paper case's margins at n = 2). The
         certificate ``(D, G)`` returned is the one of ``M`` itself (not of a
         normalised copy), to be checked at other frequencies by
         :func:`certifies`. If the LMI solution does not certify ``beta``, it
@@ -359,9 +381,10 @@ class _MuLMI:
                 return True, DG
         Mn = M / scale
         bn = beta / scale
-        xb = self._balanced(Mn)
-        if self._check(Mn, bn, xb):
-            return True, self.scalings(xb, scale)
+        if self.ng == 0:  # with real blocks a D-only scaling hardly ever certifies (G does the work)
+            xb = self._balanced(Mn)
+            if self._check(Mn, bn, xb):
+                return True, self.scalings(xb, scale)
         x, t = self._solve(Mn, bn)
         if self._inconclusive(Mn, bn, x, t):
             # t within the solver's accuracy of 0 (relative to the scalings' size): decide at tight tolerances

@@ -239,6 +239,13 @@ def _popov_many(Ms: NDArray, beta: float, Ds: NDArray, Gs: NDArray) -> NDArray[n
     return np.linalg.eigvalsh(0.5 * (H + np.conj(np.swapaxes(H, -1, -2)))).max(axis=-1)
 
 
+def _popov_pairs(Ms: NDArray, beta: float, Ds: NDArray, Gs: NDArray) -> NDArray[np.float64]:
+    """Largest eigenvalue of ``M_k^H D_k M_k + j (G_k M_k - M_k^H G_k) - beta^2 D_k`` for each ``k``."""
+    Mh = np.conj(np.swapaxes(Ms, -1, -2))
+    H = Mh @ Ds @ Ms + 1j * (Gs @ Ms - Mh @ Gs) - beta**2 * Ds
+    return np.linalg.eigvalsh(0.5 * (H + np.conj(np.swapaxes(H, -1, -2)))).max(axis=-1)
+
+
 def _pieces(points: NDArray) -> NDArray:
     """Representatives of the elementary pieces of ``[0, inf)`` cut at ``points`` (sorted, 0 first).
 
@@ -248,6 +255,11 @@ def _pieces(points: NDArray) -> NDArray:
     """
     mids = 0.5 * (points[1:] + points[:-1])
     return np.sort(np.concatenate([points, mids, [2.0 * points[-1] + 1.0]]))
+
+
+#: Rounds without a failed LMI after which the level is raised by the step.
+_STALL = 3
+_STALL_ON_IDLE = True
 
 
 def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: float, *,
@@ -303,13 +315,16 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
     step, stuck = float(rtol) / 20.0, 0
     hits = np.zeros(0, dtype=int)  # pieces each certificate covered (the most useful are tried first)
     known: dict[float, int] = {}  # at this level: point -> certificates tried there in vain (-1: one is good)
+    hint_w, hint_c = np.zeros(0), np.zeros(0, dtype=int)  # points and a certificate once good there
     for rnd in range(int(max_rounds)):
         if not cuts:
-            known = {}
+            known, tols = {}, []
         while len(cuts) < len(certs):
             D, G = certs[len(cuts)]
             cuts.append(crossings(form, beta, D, G, rhos[len(cuts)]))
         use = np.array([i for i, c in enumerate(cuts) if c is not None], dtype=int)
+        usable = np.zeros(len(certs), dtype=bool)
+        usable[use] = True
         hits = np.concatenate([hits, np.zeros(len(certs) - hits.size, dtype=int)])
         pts = np.unique(np.concatenate([[0.0]] + [cuts[i] for i in use]))
         rep = _pieces(pts)
@@ -323,15 +338,36 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
         Ms[-1] = form.D
         # each usable certificate on the points not covered yet where it was not tried (a point's
         # Popov value does not depend on the pieces, only on the level: kept until the level changes)
+        while len(tols) < len(certs):
+            tols.append(1e-10 * beta**2 * np.linalg.norm(certs[len(tols)][0], 2) + rhos[len(tols)])
+        by = np.full(points.size, -1)  # the certificate found good at each point
+        if hint_w.size and todo_pts.size:  # first, at once, the certificate good at the nearest point before
+            j = np.clip(np.searchsorted(hint_w, points[todo_pts]), 1, hint_w.size) - 1
+            right = np.minimum(j + 1, hint_w.size - 1)
+            with np.errstate(invalid="ignore"):  # inf - inf at infinity: its left neighbour
+                j = np.where(np.abs(hint_w[right] - points[todo_pts]) < np.abs(hint_w[j] - points[todo_pts]), right, j)
+            h = hint_c[j]
+            sel = usable[h] & (tried[todo_pts] <= h)
+            pj, ci = todo_pts[sel], h[sel]
+            if pj.size:
+                Dh = np.stack([certs[i][0] for i in ci])
+                Gh = np.stack([certs[i][1] for i in ci])
+                ok = _popov_pairs(Ms[pj], beta, Dh, Gh) < -np.array([tols[i] for i in ci])
+                good[pj[ok]], by[pj[ok]] = True, ci[ok]
         for i in use[np.argsort(-hits[use], kind="stable")]:
             idx = todo_pts[~good[todo_pts] & (tried[todo_pts] <= i)]
             if idx.size == 0:
                 continue
             D, G = certs[i]
-            tol = 1e-10 * beta**2 * np.linalg.norm(D, 2) + rhos[i]
-            ok = _popov_many(Ms[idx], beta, D[None], G[None])[0] < -tol
-            good[idx[ok]] = True
+            ok = _popov_many(Ms[idx], beta, D[None], G[None])[0] < -tols[i]
+            good[idx[ok]], by[idx[ok]] = True, i
             hits[i] += np.count_nonzero(ok)
+        fresh = by >= 0
+        if fresh.any():
+            hw = np.concatenate([hint_w, points[fresh]])
+            hc = np.concatenate([hint_c, by[fresh]])
+            o = np.argsort(hw, kind="stable")
+            hint_w, hint_c = hw[o], hc[o]
         for k in todo_pts:
             known[float(points[k])] = -1 if good[k] else len(certs)
         covered, inf_ok = good[:-1], bool(good[-1])
@@ -340,7 +376,7 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
         todo = []
         if not need:
             return AxisCertificate(beta, w_binding, certs, lmis, raises)
-        failed = None
+        failed, idle = None, False
         for w, lo, hi in need:
             M = form.D.astype(complex) if np.isinf(w) else form.samples([w])[0]
             DG = optimal_certificate(M, bl, beta, scaling_bound=scaling_bound)
@@ -350,7 +386,11 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
                 break
             certs.append(DG)
             rhos.append(_shift(form, *DG))
-        stuck = 0 if failed is not None else stuck + 1
+            # a certificate whose margin at its own frequency is below the shift of the left-out poles
+            # covers nothing
+            tol = 1e-10 * beta**2 * np.linalg.norm(DG[0], 2) + rhos[-1]
+            idle |= bool(_popov_many(M[None], beta, DG[0][None], DG[1][None])[0, 0] >= -tol)
+        stuck = 0 if failed is not None else (_STALL if idle and _STALL_ON_IDLE else stuck + 1)
         if failed is not None:
             # the level is below the bound at ``failed``: raise it to the peak of the bound on a local
             # grid over the uncovered run (at least by a step); the next round tries the LMI there again
@@ -360,7 +400,7 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
             beta = max(float(peak), beta * (1.0 + step))
             w_binding, raises, cuts = w, raises + 1, []
             todo = [w]
-        elif stuck >= 3:  # the cover closes too slowly at this level (certificates of small margin):
+        elif stuck >= _STALL:  # the cover closes too slowly at this level (certificates of small margin):
             # raise it by the step, and double the step for the next time (up to rtol), so that a bound
             # that is flat near the level over a wide band is covered in a few rounds
             beta, raises, cuts, stuck = beta * (1.0 + step), raises + 1, [], 0

@@ -259,7 +259,6 @@ def _pieces(points: NDArray) -> NDArray:
 
 #: Rounds without a failed LMI after which the level is raised by the step.
 _STALL = 3
-_STALL_ON_IDLE = True
 
 
 def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: float, *,
@@ -390,7 +389,7 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
             # covers nothing
             tol = 1e-10 * beta**2 * np.linalg.norm(DG[0], 2) + rhos[-1]
             idle |= bool(_popov_many(M[None], beta, DG[0][None], DG[1][None])[0, 0] >= -tol)
-        stuck = 0 if failed is not None else (_STALL if idle and _STALL_ON_IDLE else stuck + 1)
+        stuck = 0 if failed is not None else (_STALL if idle else stuck + 1)
         if failed is not None:
             # the level is below the bound at ``failed``: raise it to the peak of the bound on a local
             # grid over the uncovered run (at least by a step); the next round tries the LMI there again

@@ -193,22 +193,25 @@ class MarginResult:
 
 
 def _closed_state_matrices(A: NDArray, B1: NDArray, C1: NDArray, D11: NDArray,
-                           structure: UncertaintyStructure, deltas: NDArray) -> NDArray:
+                           structure: UncertaintyStructure, deltas: NDArray,
+                           d11_norm: float | None = None) -> NDArray:
     """State matrices of ``F_u`` for a batch of per-block real deltas ``(S, nblocks)``.
 
     ``A + B1 (I - Delta D11)^-1 Delta C1`` (the formula of
     :func:`~piezofgm.models.interconnect.upper_lft_data`, with its
     well-posedness check, without its general-purpose bookkeeping: the
-    destabilising search calls this thousands of times).
+    destabilising search calls this thousands of times; ``d11_norm``: ``|D11|_2``
+    if known).
     """
     vals = structure.channel_values(np.atleast_2d(deltas))
     q = vals.shape[1]
     Dl = vals[:, :, None] * np.eye(q)[None]
     DkD22 = Dl @ D11
     E = np.eye(q) - DkD22
-    # |Delta D11| <= max|delta| |D11| = r: for r <= 1/2 the singular values of E lie in [1/2, 3/2], which
-    # passes the check; the others are checked
-    doubt = np.flatnonzero(np.abs(vals).max(axis=1, initial=0.0) * np.linalg.norm(D11, 2) > 0.5) if q else []
+    # |Delta D11| <= max|delta| |D11| = r: for r <= 0.99 the singular values of E lie in [1 - r, 1 + r]
+    # (condition number <= 199, smallest >= 0.01), which passes the check; the others are checked
+    nrm = np.linalg.norm(D11, 2) if d11_norm is None else float(d11_norm)
+    doubt = np.flatnonzero(np.abs(vals).max(axis=1, initial=0.0) * nrm > 0.99) if q else []
     if len(doubt) and np.any(DkD22[doubt]):
         _check_well_posed(E[doubt], DkD22[doubt], (len(doubt),))
     return A + (B1 @ np.linalg.solve(E, Dl)) @ C1
@@ -394,13 +397,15 @@ def destabilizing_search(
     start = np.concatenate([np.zeros(structured.shape[0]), np.full(rand.shape[0], float(floor))])
     Af, Bf, Cf = _fast_loop(A, B1, C1, keep_rtol=1e-6)
 
+    d11_norm = float(np.linalg.norm(D11, 2)) if q else 0.0
+
     def unstable_on(Am, Bm, Cm):
         blocks = _coupling_blocks(Am, Bm, Cm)
 
         def unstable(scales: NDArray, dd: NDArray) -> NDArray:
             if dd.shape[0] == 0:
                 return np.zeros(0, dtype=bool)
-            Acl = _closed_state_matrices(Am, Bm, Cm, D11, bl, dd * np.asarray(scales)[:, None])
+            Acl = _closed_state_matrices(Am, Bm, Cm, D11, bl, dd * np.asarray(scales)[:, None], d11_norm)
             return simulation.spectral_abscissa_batch(Acl, blocks) >= 0
         return unstable
 

@@ -11,6 +11,9 @@ interpreter importing what the stage's script imports (best of three), and
 whether that pulls in cvxpy (the margins' LMIs are Clarabel cone programs
 built directly) or python-control.
 
+BLAS runs single-threaded, as in a pipeline job (the Snakefile sets it): its
+threads would only spin on the stage's small matrices, which counts as CPU time.
+
 Usage::
 
     python benchmarks/bench_margins.py RESULTS_DIR [--n 2,3,5,50,300]
@@ -20,22 +23,26 @@ Writes benchmarks/out/margins.md and .json.
 
 from __future__ import annotations
 
-import argparse
-import json
 import os
-import subprocess
-import sys
-import time
-from pathlib import Path
 
-import numpy as np
-import xarray as xr
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-from piezofgm.beam.modal import ModalResult
-from piezofgm.io.names import CONTROLLER_KINDS, Synthesis
-from piezofgm.models.statespace import statespace_from_dataset
-from piezofgm.studies.margins import stability_margins
-from piezofgm.synthesis.lqr import controllers_from_dataset
+import argparse  # noqa: E402
+import json  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from piezofgm.beam.modal import ModalResult  # noqa: E402
+from piezofgm.io.names import CONTROLLER_KINDS, Synthesis  # noqa: E402
+from piezofgm.models.statespace import statespace_from_dataset  # noqa: E402
+from piezofgm.studies.margins import stability_margins  # noqa: E402
+from piezofgm.synthesis.lqr import controllers_from_dataset  # noqa: E402
 
 OUT = Path(__file__).resolve().parent / "out"
 
@@ -100,11 +107,13 @@ def main() -> None:
                                                ds["dg_lmi_solves"].sum("controller").values.tolist()))})
     start = _startup()
     summary = {"total_cpu_s": total_cpu, "total_wall_s": total_wall, "cpu_count": os.cpu_count(),
+               "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS"),
                "load_average_1min": os.getloadavg()[0], "startup": start, "rows": rows}
     OUT.mkdir(exist_ok=True)
     (OUT / "margins.json").write_text(json.dumps(summary, indent=2) + "\n")
     lines = ["# Margins benchmark", "",
-             f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}; in-process, imports excluded.", "",
+             f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}; in-process, imports excluded; "
+             f"BLAS threads: {os.environ.get('OPENBLAS_NUM_THREADS')}.", "",
              "| n | CPU (s) | wall (s) | D-G LMIs by status | controller: margin now (run, rel; destabilising / margin) |",
              "|---|---|---|---|---|"]
     for r in rows:

@@ -315,16 +315,24 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
     hits = np.zeros(0, dtype=int)  # pieces each certificate covered (the most useful are tried first)
     known: dict[float, int] = {}  # at this level: point -> certificates tried there in vain (-1: one is good)
     hint_w, hint_c = np.zeros(0), np.zeros(0, dtype=int)  # points and a certificate once good there
+    # certificates that covered no point at a level are not used at the higher ones (their crossings
+    # are not computed; the cover is made of the others and of new ones)
+    level_hits, retired, evaluated = np.zeros(0, dtype=int), set(), 0
     for rnd in range(int(max_rounds)):
         if not cuts:
             known, tols = {}, []
+            if level_hits.size:  # the level was raised
+                retired |= {i for i in range(evaluated) if level_hits[i] == 0}
+                level_hits = np.zeros(0, dtype=int)
         while len(cuts) < len(certs):
             D, G = certs[len(cuts)]
-            cuts.append(crossings(form, beta, D, G, rhos[len(cuts)]))
+            cuts.append(None if len(cuts) in retired else crossings(form, beta, D, G, rhos[len(cuts)]))
         use = np.array([i for i, c in enumerate(cuts) if c is not None], dtype=int)
         usable = np.zeros(len(certs), dtype=bool)
         usable[use] = True
         hits = np.concatenate([hits, np.zeros(len(certs) - hits.size, dtype=int)])
+        level_hits = np.concatenate([level_hits, np.zeros(len(certs) - level_hits.size, dtype=int)])
+        evaluated = len(certs)
         pts = np.unique(np.concatenate([[0.0]] + [cuts[i] for i in use]))
         rep = _pieces(pts)
         points = np.concatenate([rep, [np.inf]])  # the pieces, then infinity
@@ -353,6 +361,7 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
                 Gh = np.stack([certs[i][1] for i in ci])
                 ok = _popov_pairs(Ms[pj], beta, Dh, Gh) < -np.array([tols[i] for i in ci])
                 good[pj[ok]], by[pj[ok]] = True, ci[ok]
+                np.add.at(level_hits, ci[ok], 1)
         for i in use[np.argsort(-hits[use], kind="stable")]:
             idx = todo_pts[~good[todo_pts] & (tried[todo_pts] <= i)]
             if idx.size == 0:
@@ -361,6 +370,7 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
             ok = _popov_many(Ms[idx], beta, D[None], G[None])[0] < -tols[i]
             good[idx[ok]], by[idx[ok]] = True, i
             hits[i] += np.count_nonzero(ok)
+            level_hits[i] += np.count_nonzero(ok)
         fresh = by >= 0
         if fresh.any():
             hw = np.concatenate([hint_w, points[fresh]])
@@ -369,6 +379,19 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
             hint_w, hint_c = hw[o], hc[o]
         for k in todo_pts:
             known[float(points[k])] = -1 if good[k] else len(certs)
+        idle_ret = sorted(i for i in retired if cuts[i] is None and i < len(cuts))
+        if idle_ret and not good.all():  # a retired certificate good at an uncovered point is used again
+            unc = np.flatnonzero(~good)
+            Dr = np.stack([certs[i][0] for i in idle_ret])
+            Gr = np.stack([certs[i][1] for i in idle_ret])
+            tr = np.array([1e-10 * beta**2 * np.linalg.norm(certs[i][0], 2) + rhos[i] for i in idle_ret])
+            back = [i for i, b in zip(idle_ret, (_popov_many(Ms[unc], beta, Dr, Gr) < -tr[:, None]).any(axis=1)) if b]
+            if back:
+                for i in back:
+                    retired.discard(i)
+                    cuts[i] = crossings(form, beta, *certs[i], rhos[i])
+                known, tols = {}, []
+                continue
         covered, inf_ok = good[:-1], bool(good[-1])
         runs = _runs(rep, ~covered)
         need = [(w, w, w) for w in todo] + runs + ([(np.inf,) * 3] if not inf_ok else [])

@@ -244,6 +244,7 @@ class _MuLMI:
         self._A_top_zero = np.ones((m0, nz), dtype=bool)  # entries of the top block left out
         self._A_top_zero[self._A_top_index] = False
         self._sparse = sparse
+        self._settings: dict = {}  # Clarabel settings by tolerance (first attempt, retry)
         self._cache: list[NDArray] = []
         self.statuses: dict[str, int] = {}
 
@@ -267,16 +268,21 @@ class _MuLMI:
         else:
             A = self._A_template.copy()
             A.data[self._A_top] = top[self._A_top_index]
-        opts = dict(_CLARABEL_OPTIONS)
-        if tol is not None:
-            opts.update(tol_gap_abs=tol, tol_gap_rel=tol, tol_feas=tol, iterative_refinement_enable=tol < 1e-6)
+        if tol not in self._settings:
+            opts = dict(_CLARABEL_OPTIONS)
+            if tol is not None:
+                opts.update(tol_gap_abs=tol, tol_gap_rel=tol, tol_feas=tol, iterative_refinement_enable=tol < 1e-6)
+            both = []
+            for attempt in (opts, {**opts, **CLARABEL_RETRY, "iterative_refinement_enable": True}):
+                settings = clarabel.DefaultSettings()
+                for k, v in attempt.items():
+                    setattr(settings, k, v)
+                both.append(settings)
+            self._settings[tol] = both
         make = {"psd": clarabel.PSDTriangleConeT, "soc": clarabel.SecondOrderConeT,
                 "nonneg": clarabel.NonnegativeConeT}
         cones = [make[kind](dim) for kind, dim in self._cones]
-        for attempt in (opts, {**opts, **CLARABEL_RETRY, "iterative_refinement_enable": True}):
-            settings = clarabel.DefaultSettings()
-            for k, v in attempt.items():
-                setattr(settings, k, v)
+        for settings in self._settings[tol]:
             sol = clarabel.DefaultSolver(self._P, self._q, A, self._b, cones, settings).solve()
             z = np.asarray(sol.x, dtype=float)
             self.statuses[str(sol.status)] = self.statuses.get(str(sol.status), 0) + 1
@@ -320,8 +326,7 @@ class _MuLMI:
 
     def _check(self, M: NDArray, beta: float, x: NDArray) -> bool:
         """Independent check: the Hermitian LMI with scalings ``x`` is negative definite."""
-        D = sum(x[k] * self.Db[k] for k in range(self.nd))
-        G = sum(x[self.nd + k] * self.Gb[k] for k in range(self.ng)) if self.ng else np.zeros_like(M)
+        D, G = self.scalings(x)
         Mh = M.conj().T
         H = Mh @ D @ M + 1j * (G @ M - Mh @ G) - beta**2 * D
         H = 0.5 * (H + H.conj().T)
@@ -354,9 +359,8 @@ class _MuLMI:
 
     def scalings(self, x: NDArray, scale: float = 1.0) -> tuple[NDArray, NDArray]:
         """``(D, G)`` of coefficients ``x`` found for ``M / scale`` (the certificate of ``M``)."""
-        D = sum(x[k] * self.Db[k] for k in range(self.nd))
-        G = (scale * sum(x[self.nd + k] * self.Gb[k] for k in range(self.ng)) if self.ng
-             else np.zeros_like(self.Db[0]))
+        D = np.tensordot(x[: self.nd], self._Dst, axes=1)
+        G = scale * np.tensordot(x[self.nd : self.nd + self.ng], self._Gst, axes=1)
         return D, G
 
     def certified(self, M: NDArray, beta: float) -> tuple[bool, tuple[NDArray, NDArray] | None]:

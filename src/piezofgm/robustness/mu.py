@@ -122,11 +122,11 @@ _CLARABEL_OPTIONS = {
     "iterative_refinement_enable": False,
 }
 
-#: A solution whose largest eigenvalue ``t`` is within this fraction of the largest
-#: scaling coefficient (times :meth:`_MuLMI.unit`) of 0 did not decide
-#: feasibility: it is solved again at ``_TIGHT_TOL`` (scalings near the bound
-#: make the LMI badly scaled).
-_INCONCLUSIVE = 1e-7
+#: A solution that does not verify, with its largest eigenvalue ``t`` within this
+#: fraction of the largest scaling coefficient of 0 (the solver's tolerance), did
+#: not decide feasibility: the LMI is solved again in units of ``beta^2``
+#: (:meth:`_MuLMI.unit`).
+_INCONCLUSIVE = 1e-5
 _TIGHT_TOL = 1e-8
 
 
@@ -248,20 +248,21 @@ class _MuLMI:
         self._cache: list[NDArray] = []
         self.statuses: dict[str, int] = {}
 
-    def _solve(self, M: NDArray, beta: float, tol: float | None = None) -> tuple[NDArray | None, float]:
+    def _solve(self, M: NDArray, beta: float, tol: float | None = None,
+               scaled: bool = False) -> tuple[NDArray | None, float]:
         """Coefficients ``x`` minimising the largest eigenvalue ``t`` of the LMI at ``(M, beta)``, and ``t``.
 
         ``(None, nan)`` on a solver failure, after one retry with
         :data:`~piezofgm.synthesis.checks.CLARABEL_RETRY` (the problem is always
         feasible: ``t`` is free); ``tol`` overrides the tolerances (below 1e-6
-        with iterative refinement). The cone program is solved in units of
-        :meth:`unit`; ``t`` is returned in the LMI's own.
+        with iterative refinement); ``scaled``: the cone program in units of
+        :meth:`unit` (``t`` is returned in the LMI's own).
         """
         import clarabel
 
         ii, jj, wt = self._sv
-        unit = self.unit(beta)
-        F = self.coefficient_matrices(M, beta) / unit  # (nd + ng, N, N), t in units of beta^2
+        unit = self.unit(beta) if scaled else 1.0
+        F = self.coefficient_matrices(M, beta) / unit  # (nd + ng, N, N)
         top = np.hstack([F[:, ii, jj].T * wt[:, None], -self._t_col])  # s = t svec(I) - sum_k x_k svec(F_k)
         if np.any(top[self._A_top_zero]):  # not generic after all
             A = self._sparse.csc_matrix(np.vstack([top, self._A_fixed]))
@@ -292,22 +293,40 @@ class _MuLMI:
 
     @staticmethod
     def unit(beta: float) -> float:
-        """The scale of ``t`` in the cone program at level ``beta`` (of ``M`` of norm 1): ``beta^2``.
+        """The scale of ``t`` in the second solve of an undecided LMI at ``beta`` (``M`` of norm 1): ``beta^2``.
 
         Where ``mu`` is far below ``sigma_max`` (real blocks; the ``G`` terms
-        cancel most of ``M^H D M``) the LMI's eigenvalues that decide
-        feasibility are of the order of ``beta^2 D``, not of ``D``: measured in
-        units of 1, they sit at the solver's tolerance (ends ``AlmostSolved``,
-        wrong decisions at the peak). Dividing the LMI by ``beta^2`` (at least
-        1e-4) measures ``t`` against ``beta^2 D``: the same scalings, a
-        well-scaled program.
+        cancel most of ``M^H D M``) the eigenvalues that decide feasibility
+        are of the order of ``beta^2 D``; in units of 1 they can sit at the
+        solver's tolerance. Dividing the LMI by ``beta^2`` (at least 1e-4)
+        measures them against ``beta^2 D`` (the same scalings, another
+        scaling of the program): in the paper case's margins it decides
+        the LMIs at the peak that the first solve leaves open, whereas for
+        other matrices (rank one, ``mu / sigma_max`` about 1e-3) it is the
+        worse of the two, which is why it is only the second.
         """
         return max(float(beta) ** 2, 1e-4)
 
-    def _inconclusive(self, M: NDArray, beta: float, x: NDArray | None, t: float) -> bool:
-        """A solution that does not verify with ``t`` within :data:`_INCONCLUSIVE` of 0 (see :meth:`unit`)."""
+    def _inconclusive(self, M: NDArray, beta: float, x: NDArray | None, t: float, unit: float = 1.0) -> bool:
+        """A solution that does not verify with ``t`` (in units of ``unit``) within :data:`_INCONCLUSIVE` of 0."""
         return (x is not None and not self._check(M, beta, x)
-                and abs(t) <= _INCONCLUSIVE * self.unit(beta) * np.abs(x).max())
+                and abs(t) <= _INCONCLUSIVE * unit * np.abs(x).max())
+
+    def _decide(self, M: NDArray, beta: float) -> tuple[NDArray | None, float]:
+        """The LMI in units of :meth:`unit`; if that fails or is inconclusive, in units of 1 (kept if it
+        verifies); if one of the two failed, once more in units of 1 at :data:`_TIGHT_TOL`."""
+        x, t = self._solve(M, beta, scaled=True)
+        if x is None or self._inconclusive(M, beta, x, t):
+            x2, t2 = self._solve(M, beta)
+            if x2 is not None and self._check(M, beta, x2):
+                return x2, t2
+            if x is None or x2 is None:
+                x3, t3 = self._solve(M, beta, tol=_TIGHT_TOL)
+                if x3 is not None:
+                    return x3, t3
+            if x is None:
+                return x2, t2
+        return x, t
 
     def coefficient_matrices(self, M: NDArray, beta: float) -> NDArray:
         """Real embeddings ``F_k`` of the LMI's coefficients at ``(M, beta)``, shape ``(nd + ng, N, N)``.
@@ -389,10 +408,7 @@ class _MuLMI:
             xb = self._balanced(Mn)
             if self._check(Mn, bn, xb):
                 return True, self.scalings(xb, scale)
-        x, t = self._solve(Mn, bn)
-        if self._inconclusive(Mn, bn, x, t):
-            # t within the solver's accuracy of 0 (relative to the scalings' size): decide at tight tolerances
-            x, t = self._solve(Mn, bn, tol=_TIGHT_TOL)
+        x, t = self._decide(Mn, bn)
         if x is None:
             return False, None
         DG = self.scalings(x, scale)
@@ -413,9 +429,7 @@ class _MuLMI:
         if scale == 0:
             return np.eye(self.n, dtype=complex), np.zeros((self.n, self.n), dtype=complex)
         Mn, bn = M / scale, beta / scale
-        x, t = self._solve(Mn, bn)
-        if self._inconclusive(Mn, bn, x, t):
-            x, t = self._solve(Mn, bn, tol=_TIGHT_TOL)
+        x, t = self._decide(Mn, bn)
         if x is not None and self._check(Mn, bn, x):
             return self.scalings(x, scale)
         ok, DG = self.certified(M, beta)  # the optimum did not verify: any certificate will do

@@ -249,6 +249,24 @@ def test_lmi_bound_equals_rank_one_closed_form(kinds):
     assert k == int(np.argmax(exact)) and exact.max() <= peak <= exact.max() * (1 + 2e-3)
 
 
+@pytest.mark.parametrize("eps, signs, rel", [((5e-3, 5e-3), (1, -1), 1e-3), ((3e-2, 1e-2), (2, -1), 1e-3),
+                                              ((2e-3, 1e-2, 4e-3), (1, -2, 1), 5e-3)])
+def test_lmi_bound_equals_rank_one_closed_form_far_below_sigma_max(eps, signs, rel):
+    """Real mu of a rank-one ``u v^H`` whose ``z_i = u_i conj(v_i)`` are nearly imaginary is 2e-3 to 5e-3
+    of sigma_max (the G scalings cancel almost all of ``M^H D M``, as at the paper case's peaks): the bound
+    is still the closed form's (to 0.5 % with three blocks, the scalings near their bound)."""
+    z = np.array(eps) + 1j * np.array(signs, dtype=float)
+    u = np.exp(1j * np.linspace(0.3, 2.0, z.size)) * np.arange(1.0, z.size + 1)
+    v = np.conj(z / u)
+    M = np.outer(u, v.conj())
+    kinds = ("real",) * z.size
+    exact = _rank_one_mu(u, v, kinds)
+    assert exact < 6e-3 * np.linalg.norm(M, 2)
+    bound = float(mu.mu_upper_bound(M, [(k, 1) for k in kinds], rtol=1e-4))
+    assert bound >= exact * (1 - 1e-9)
+    assert bound <= exact * (1 + rel)
+
+
 def test_peak_bound_matches_the_per_frequency_lmi_bound():
     """The best-first peak over a closed loop's frequency samples is within 1 % of the
     per-frequency D-G LMI bisection on the same samples, and the guaranteed margin stays
@@ -409,3 +427,31 @@ def test_the_paper_loop_whose_grid_guarantee_failed_is_guaranteed_below_its_cros
     assert hi == pytest.approx(29.70964, rel=1e-6)
     assert res.guaranteed_margin <= lo
     assert res.guaranteed_margin >= 0.999 * lo
+
+
+def test_the_search_closes_the_loop_as_the_general_lft_and_keeps_its_well_posedness_check():
+    """The destabilising search's closed loops are those of :func:`upper_lft_data` (small and large
+    ``max|delta| |D11|``), its spectral abscissae with the blocks of a coarser pattern those of the whole
+    matrices, and a singular ``I - Delta D11`` is refused as by the general LFT."""
+    from piezofgm.models import simulation
+    from piezofgm.models.interconnect import IllPosedLoopError
+
+    rng = np.random.default_rng(5)
+    st = mu.structure_of([("real", 2), ("real", 1)])
+    n = 5
+    A = np.diag([-1.0, -2.0, -3.0, -4.0, -5.0])
+    B1, C1 = rng.standard_normal((n, 3)), rng.standard_normal((3, n))
+    B1[3:] = 0.0  # states 3 and 4 decoupled from the channels: blocks of their own
+    D11 = 0.3 * rng.standard_normal((3, 3))
+    deltas = np.array([[0.1, -0.2], [1.0, 2.0], [-3.0, 0.5]])  # the last two beyond max|delta| |D11| = 0.99
+    vals = st.channel_values(deltas)
+    ref = upper_lft_data(A, B1, C1, D11, vals[:, :, None] * np.eye(3), 3)[0]
+    got = margins._closed_state_matrices(A, B1, C1, D11, st, deltas)
+    np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-12)
+    blocks = margins._coupling_blocks(A, B1, C1)
+    assert sorted(map(len, blocks)) == [1, 1, n - 2]
+    np.testing.assert_allclose(simulation.spectral_abscissa_batch(got, blocks),
+                               np.linalg.eigvals(got).real.max(axis=1), rtol=1e-12)
+    D11s = np.diag([0.5, 0.5, 0.0])
+    with pytest.raises(IllPosedLoopError):  # delta = 2 on the first block: I - Delta D11 singular
+        margins._closed_state_matrices(A, B1, C1, D11s, st, np.array([[2.0, 0.0]]))

@@ -257,6 +257,129 @@ def _pieces(points: NDArray) -> NDArray:
     return np.sort(np.concatenate([points, mids, [2.0 * points[-1] + 1.0]]))
 
 
+class _Cover:
+    """The good sets of the certificates at a level, as the rounds of :func:`certify_level` need them.
+
+    Each round cuts ``[0, inf)`` at the crossings of the usable certificates
+    and tests every piece's representative (and infinity) for a certificate
+    whose Popov function is negative there. A point's test does not depend
+    on the pieces, only on the level: a point found good, or tried in vain
+    with the first ``k`` certificates, is kept until the level changes. A
+    point is tested first with the certificate good at its nearest point
+    before (one batched test), then with the others, the most useful first.
+    After a raise, the certificates that covered no point at the lower level
+    get no crossings, unless one is good at a point still uncovered (it is
+    then used again): a subset of certificates only makes the cover coarser.
+    """
+
+    def __init__(self, form: PoleResidueForm, certs: list, beta: float):
+        self.form, self.certs, self.beta = form, list(certs), float(beta)
+        self.rhos = [_shift(form, *DG) for DG in self.certs]
+        self.cuts: list[NDArray | None] = []
+        self.hits = np.zeros(0, dtype=int)  # points each certificate covered (all levels)
+        self.level_hits = np.zeros(0, dtype=int)  # at this level
+        self.retired: set[int] = set()
+        self.evaluated = 0  # certificates tested at this level
+        self.known: dict[float, int] = {}  # point -> certificates tried there in vain (-1: one is good)
+        self.tols: list[float] = []
+        self.hint_w, self.hint_c = np.zeros(0), np.zeros(0, dtype=int)  # points and a certificate good there
+
+    def tol(self, i: int) -> float:
+        """The margin certificate ``i`` needs (rounding, and the shift of the left-out poles)."""
+        return 1e-10 * self.beta**2 * np.linalg.norm(self.certs[i][0], 2) + self.rhos[i]
+
+    def add(self, DG: tuple[NDArray, NDArray], M: NDArray) -> bool:
+        """Add a certificate found at the matrix ``M``; whether it is good at ``M`` itself."""
+        self.certs.append(DG)
+        self.rhos.append(_shift(self.form, *DG))
+        return bool(_popov_many(M[None], self.beta, DG[0][None], DG[1][None])[0, 0] < -self.tol(len(self.certs) - 1))
+
+    def raise_to(self, beta: float) -> None:
+        """A new level: the crossings and the points' tests are made anew."""
+        self.retired |= {i for i in range(self.evaluated) if self.level_hits[i] == 0}
+        self.beta, self.cuts, self.known, self.tols = float(beta), [], {}, []
+        self.level_hits = np.zeros(0, dtype=int)
+
+    def evaluate(self) -> tuple[NDArray, NDArray]:
+        """The pieces' representatives and, for them and infinity (last), whether a certificate is good."""
+        form, certs, beta = self.form, self.certs, self.beta
+        while True:
+            while len(self.cuts) < len(certs):
+                i = len(self.cuts)
+                self.cuts.append(None if i in self.retired else crossings(form, beta, *certs[i], self.rhos[i]))
+            use = np.array([i for i, c in enumerate(self.cuts) if c is not None], dtype=int)
+            grow = np.zeros(len(certs) - self.hits.size, dtype=int)
+            self.hits = np.concatenate([self.hits, grow])
+            self.level_hits = np.concatenate([self.level_hits, np.zeros(len(certs) - self.level_hits.size, int)])
+            self.evaluated = len(certs)
+            self.tols += [self.tol(i) for i in range(len(self.tols), len(certs))]
+            rep = _pieces(np.unique(np.concatenate([[0.0]] + [self.cuts[i] for i in use])))
+            points = np.concatenate([rep, [np.inf]])
+            tried = np.array([self.known.get(float(w), 0) for w in points])
+            good = tried < 0
+            todo = np.flatnonzero(~good)
+            Ms = np.empty((points.size,) + form.D.shape, dtype=complex)
+            fin = todo[todo < rep.size]
+            Ms[fin] = form.samples(rep[fin])
+            Ms[-1] = form.D
+            by = self._test(Ms, points, todo, tried, good, use)
+            fresh = by >= 0
+            if fresh.any():
+                o = np.argsort(np.concatenate([self.hint_w, points[fresh]]), kind="stable")
+                self.hint_w = np.concatenate([self.hint_w, points[fresh]])[o]
+                self.hint_c = np.concatenate([self.hint_c, by[fresh]])[o]
+            for k in todo:
+                self.known[float(points[k])] = -1 if good[k] else len(certs)
+            if not self._recall(Ms, good):
+                return rep, good
+
+    def _test(self, Ms, points, todo, tried, good, use) -> NDArray:
+        """Mark ``good`` (in place) where a usable certificate not tried there is good; which one, or -1."""
+        certs, beta = self.certs, self.beta
+        by = np.full(points.size, -1)
+        usable = np.zeros(len(certs), dtype=bool)
+        usable[use] = True
+        if self.hint_w.size and todo.size:  # first, at once, the certificate good at the nearest point
+            hw = self.hint_w
+            j = np.clip(np.searchsorted(hw, points[todo]), 1, hw.size) - 1
+            right = np.minimum(j + 1, hw.size - 1)
+            with np.errstate(invalid="ignore"):  # inf - inf at infinity: its left neighbour
+                j = np.where(np.abs(hw[right] - points[todo]) < np.abs(hw[j] - points[todo]), right, j)
+            h = self.hint_c[j]
+            sel = usable[h] & (tried[todo] <= h)
+            pj, ci = todo[sel], h[sel]
+            if pj.size:
+                ok = _popov_pairs(Ms[pj], beta, np.stack([certs[i][0] for i in ci]),
+                                  np.stack([certs[i][1] for i in ci])) < -np.array([self.tols[i] for i in ci])
+                good[pj[ok]], by[pj[ok]] = True, ci[ok]
+                np.add.at(self.level_hits, ci[ok], 1)
+        for i in use[np.argsort(-self.hits[use], kind="stable")]:
+            idx = todo[~good[todo] & (tried[todo] <= i)]
+            if idx.size:
+                ok = _popov_many(Ms[idx], beta, certs[i][0][None], certs[i][1][None])[0] < -self.tols[i]
+                good[idx[ok]], by[idx[ok]] = True, i
+                self.hits[i] += np.count_nonzero(ok)
+                self.level_hits[i] += np.count_nonzero(ok)
+        return by
+
+    def _recall(self, Ms: NDArray, good: NDArray) -> bool:
+        """Use again the retired certificates good at a point still uncovered (then the tests are redone)."""
+        idle = sorted(i for i in self.retired if i < len(self.cuts) and self.cuts[i] is None)
+        if not idle or good.all():
+            return False
+        unc = np.flatnonzero(~good)
+        Dr = np.stack([self.certs[i][0] for i in idle])
+        Gr = np.stack([self.certs[i][1] for i in idle])
+        tr = np.array([self.tol(i) for i in idle])
+        back = [i for i, b in zip(idle, (_popov_many(Ms[unc], self.beta, Dr, Gr) < -tr[:, None]).any(axis=1)) if b]
+        for i in back:
+            self.retired.discard(i)
+            self.cuts[i] = crossings(self.form, self.beta, *self.certs[i], self.rhos[i])
+        if back:
+            self.known, self.tols = {}, []
+        return bool(back)
+
+
 #: Rounds without a failed LMI after which the level is raised by the step.
 _STALL = 3
 
@@ -278,8 +401,10 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
         Where the LMI has no solution at the level, the level is raised to the
         peak of the bound (to the relative step) on a local grid of the
         uncovered interval, by at least the step; and by the step after three
-        rounds that do not close the cover. The step is ``rtol / 20`` and
-        doubles after each such stall, up to ``rtol``.
+        rounds that do not close the cover, or at once when a new certificate
+        has no margin at the frequency where it was found (it covers nothing
+        there). The step is ``rtol / 20`` and doubles after each such stall,
+        up to ``rtol``.
     scaling_bound : float, optional
         Bound of the LMI's scaling coefficients.
     max_rounds : int, optional
@@ -304,100 +429,20 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
     if form.norm_bound == 0 and form.remainder == 0:  # M = 0: mu = 0 everywhere
         return AxisCertificate(0.0, np.nan, [], 0, 0)
     beta = max(float(beta), 1e-12 * (form.norm_bound + form.remainder))
-    certs: list[tuple[NDArray, NDArray]] = [(np.eye(q, dtype=complex), np.zeros((q, q), dtype=complex))]
-    certs += [(np.asarray(D, dtype=complex), np.asarray(G, dtype=complex)) for D, G in scalings]
-    cuts: list[NDArray | None] = []
-    rhos = [_shift(form, *DG) for DG in certs]
+    cover = _Cover(form, [(np.eye(q, dtype=complex), np.zeros((q, q), dtype=complex))]
+                   + [(np.asarray(D, dtype=complex), np.asarray(G, dtype=complex)) for D, G in scalings], beta)
     lmis = raises = 0
     w_binding = np.nan
     todo = list(np.asarray(seeds, dtype=float).reshape(-1))
     step, stuck = float(rtol) / 20.0, 0
-    hits = np.zeros(0, dtype=int)  # pieces each certificate covered (the most useful are tried first)
-    known: dict[float, int] = {}  # at this level: point -> certificates tried there in vain (-1: one is good)
-    hint_w, hint_c = np.zeros(0), np.zeros(0, dtype=int)  # points and a certificate once good there
-    # certificates that covered no point at a level are not used at the higher ones (their crossings
-    # are not computed; the cover is made of the others and of new ones)
-    level_hits, retired, evaluated = np.zeros(0, dtype=int), set(), 0
     for rnd in range(int(max_rounds)):
-        if not cuts:
-            known, tols = {}, []
-            if level_hits.size:  # the level was raised
-                retired |= {i for i in range(evaluated) if level_hits[i] == 0}
-                level_hits = np.zeros(0, dtype=int)
-        while len(cuts) < len(certs):
-            D, G = certs[len(cuts)]
-            cuts.append(None if len(cuts) in retired else crossings(form, beta, D, G, rhos[len(cuts)]))
-        use = np.array([i for i, c in enumerate(cuts) if c is not None], dtype=int)
-        usable = np.zeros(len(certs), dtype=bool)
-        usable[use] = True
-        hits = np.concatenate([hits, np.zeros(len(certs) - hits.size, dtype=int)])
-        level_hits = np.concatenate([level_hits, np.zeros(len(certs) - level_hits.size, dtype=int)])
-        evaluated = len(certs)
-        pts = np.unique(np.concatenate([[0.0]] + [cuts[i] for i in use]))
-        rep = _pieces(pts)
-        points = np.concatenate([rep, [np.inf]])  # the pieces, then infinity
-        tried = np.array([known.get(float(w), 0) for w in points])
-        good = tried < 0
-        todo_pts = np.flatnonzero(~good)
-        Ms = np.empty((points.size, q, q), dtype=complex)
-        fin = todo_pts[todo_pts < rep.size]
-        Ms[fin] = form.samples(rep[fin])
-        Ms[-1] = form.D
-        # each usable certificate on the points not covered yet where it was not tried (a point's
-        # Popov value does not depend on the pieces, only on the level: kept until the level changes)
-        while len(tols) < len(certs):
-            tols.append(1e-10 * beta**2 * np.linalg.norm(certs[len(tols)][0], 2) + rhos[len(tols)])
-        by = np.full(points.size, -1)  # the certificate found good at each point
-        if hint_w.size and todo_pts.size:  # first, at once, the certificate good at the nearest point before
-            j = np.clip(np.searchsorted(hint_w, points[todo_pts]), 1, hint_w.size) - 1
-            right = np.minimum(j + 1, hint_w.size - 1)
-            with np.errstate(invalid="ignore"):  # inf - inf at infinity: its left neighbour
-                j = np.where(np.abs(hint_w[right] - points[todo_pts]) < np.abs(hint_w[j] - points[todo_pts]), right, j)
-            h = hint_c[j]
-            sel = usable[h] & (tried[todo_pts] <= h)
-            pj, ci = todo_pts[sel], h[sel]
-            if pj.size:
-                Dh = np.stack([certs[i][0] for i in ci])
-                Gh = np.stack([certs[i][1] for i in ci])
-                ok = _popov_pairs(Ms[pj], beta, Dh, Gh) < -np.array([tols[i] for i in ci])
-                good[pj[ok]], by[pj[ok]] = True, ci[ok]
-                np.add.at(level_hits, ci[ok], 1)
-        for i in use[np.argsort(-hits[use], kind="stable")]:
-            idx = todo_pts[~good[todo_pts] & (tried[todo_pts] <= i)]
-            if idx.size == 0:
-                continue
-            D, G = certs[i]
-            ok = _popov_many(Ms[idx], beta, D[None], G[None])[0] < -tols[i]
-            good[idx[ok]], by[idx[ok]] = True, i
-            hits[i] += np.count_nonzero(ok)
-            level_hits[i] += np.count_nonzero(ok)
-        fresh = by >= 0
-        if fresh.any():
-            hw = np.concatenate([hint_w, points[fresh]])
-            hc = np.concatenate([hint_c, by[fresh]])
-            o = np.argsort(hw, kind="stable")
-            hint_w, hint_c = hw[o], hc[o]
-        for k in todo_pts:
-            known[float(points[k])] = -1 if good[k] else len(certs)
-        idle_ret = sorted(i for i in retired if cuts[i] is None and i < len(cuts))
-        if idle_ret and not good.all():  # a retired certificate good at an uncovered point is used again
-            unc = np.flatnonzero(~good)
-            Dr = np.stack([certs[i][0] for i in idle_ret])
-            Gr = np.stack([certs[i][1] for i in idle_ret])
-            tr = np.array([1e-10 * beta**2 * np.linalg.norm(certs[i][0], 2) + rhos[i] for i in idle_ret])
-            back = [i for i, b in zip(idle_ret, (_popov_many(Ms[unc], beta, Dr, Gr) < -tr[:, None]).any(axis=1)) if b]
-            if back:
-                for i in back:
-                    retired.discard(i)
-                    cuts[i] = crossings(form, beta, *certs[i], rhos[i])
-                known, tols = {}, []
-                continue
+        rep, good = cover.evaluate()
         covered, inf_ok = good[:-1], bool(good[-1])
         runs = _runs(rep, ~covered)
         need = [(w, w, w) for w in todo] + runs + ([(np.inf,) * 3] if not inf_ok else [])
         todo = []
         if not need:
-            return AxisCertificate(beta, w_binding, certs, lmis, raises)
+            return AxisCertificate(beta, w_binding, cover.certs, lmis, raises)
         failed, idle = None, False
         for w, lo, hi in need:
             M = form.D.astype(complex) if np.isinf(w) else form.samples([w])[0]
@@ -406,12 +451,9 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
             if DG is None:  # no scaling at this level (or the solver failed: the level is raised all the same)
                 failed = (w, lo, hi, M)
                 break
-            certs.append(DG)
-            rhos.append(_shift(form, *DG))
             # a certificate whose margin at its own frequency is below the shift of the left-out poles
             # covers nothing
-            tol = 1e-10 * beta**2 * np.linalg.norm(DG[0], 2) + rhos[-1]
-            idle |= bool(_popov_many(M[None], beta, DG[0][None], DG[1][None])[0, 0] >= -tol)
+            idle |= not cover.add(DG, M)
         stuck = 0 if failed is not None else (_STALL if idle else stuck + 1)
         if failed is not None:
             # the level is below the bound at ``failed``: raise it to the peak of the bound on a local
@@ -420,12 +462,14 @@ def certify_level(form: PoleResidueForm, blocks: UncertaintyStructure, beta: flo
             Ml = M[None] if np.isinf(w) else form.samples(np.unique(np.concatenate([np.linspace(lo, hi, 13), [w]])))
             peak = mu_peak_bound(Ml, bl, rtol=step, scaling_bound=scaling_bound, level=beta)[0]
             beta = max(float(peak), beta * (1.0 + step))
-            w_binding, raises, cuts = w, raises + 1, []
+            w_binding, raises = w, raises + 1
+            cover.raise_to(beta)
             todo = [w]
         elif stuck >= _STALL:  # the cover closes too slowly at this level (certificates of small margin):
             # raise it by the step, and double the step for the next time (up to rtol), so that a bound
             # that is flat near the level over a wide band is covered in a few rounds
-            beta, raises, cuts, stuck = beta * (1.0 + step), raises + 1, [], 0
+            beta, raises, stuck = beta * (1.0 + step), raises + 1, 0
+            cover.raise_to(beta)
             step = min(2.0 * step, float(rtol))
     raise RuntimeError(f"no cover of the frequency axis at level {beta:.6g} after {max_rounds} rounds "
                        f"({lmis} LMIs): the mu bound is not proven between the frequency samples")

@@ -275,6 +275,7 @@ class _Cover:
     def __init__(self, form: PoleResidueForm, certs: list, beta: float):
         self.form, self.certs, self.beta = form, list(certs), float(beta)
         self.rhos = [_shift(form, *DG) for DG in self.certs]
+        self.dnorms = [float(np.linalg.norm(D, 2)) for D, _ in self.certs]
         self.cuts: list[NDArray | None] = []
         self.hits = np.zeros(0, dtype=int)  # points each certificate covered (all levels)
         self.level_hits = np.zeros(0, dtype=int)  # at this level
@@ -286,12 +287,13 @@ class _Cover:
 
     def tol(self, i: int) -> float:
         """The margin certificate ``i`` needs (rounding, and the shift of the left-out poles)."""
-        return 1e-10 * self.beta**2 * np.linalg.norm(self.certs[i][0], 2) + self.rhos[i]
+        return 1e-10 * self.beta**2 * self.dnorms[i] + self.rhos[i]
 
     def add(self, DG: tuple[NDArray, NDArray], M: NDArray) -> bool:
         """Add a certificate found at the matrix ``M``; whether it is good at ``M`` itself."""
         self.certs.append(DG)
         self.rhos.append(_shift(self.form, *DG))
+        self.dnorms.append(float(np.linalg.norm(DG[0], 2)))
         return bool(_popov_many(M[None], self.beta, DG[0][None], DG[1][None])[0, 0] < -self.tol(len(self.certs) - 1))
 
     def raise_to(self, beta: float) -> None:

@@ -456,14 +456,15 @@ def certifies(Ms: NDArray, beta: float | NDArray, D: NDArray, G: NDArray) -> NDA
     ([True], [False])
     """
     Ms = np.asarray(Ms, dtype=complex)
-    if np.linalg.eigvalsh(0.5 * (D + D.conj().T)).min() <= 0:
+    ev = np.linalg.eigvalsh(0.5 * (D + D.conj().T))
+    if ev.min() <= 0:
         return np.zeros(Ms.shape[0], dtype=bool)
     Mh = np.conj(np.swapaxes(Ms, -1, -2))
     b2 = np.asarray(beta, dtype=float) ** 2
     H = Mh @ D @ Ms + 1j * (G @ Ms - Mh @ G) - np.reshape(b2, (-1, 1, 1)) * D
     H = 0.5 * (H + np.conj(np.swapaxes(H, -1, -2)))
     # strictly negative beyond rounding (relative to the scale of the terms)
-    tol = 1e-10 * b2 * np.linalg.norm(D, 2)
+    tol = 1e-10 * b2 * ev.max()  # |D|_2 of the positive definite D
     return np.linalg.eigvalsh(H).max(axis=-1) < -tol
 
 

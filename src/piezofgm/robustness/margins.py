@@ -206,7 +206,7 @@ def _closed_state_matrices(A: NDArray, B1: NDArray, C1: NDArray, D11: NDArray,
     vals = structure.channel_values(np.atleast_2d(deltas))
     q = vals.shape[1]
     Dl = vals[:, :, None] * np.eye(q)[None]
-    DkD22 = Dl @ D11
+    DkD22 = vals[:, :, None] * D11[None]  # Delta D11 (Delta diagonal)
     E = np.eye(q) - DkD22
     # |Delta D11| <= max|delta| |D11| = r: for r <= 0.99 the singular values of E lie in [1 - r, 1 + r]
     # (condition number <= 199, smallest >= 0.01), which passes the check; the others are checked

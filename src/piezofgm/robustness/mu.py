@@ -160,6 +160,7 @@ class _MuLMI:
         self._A_top_zero[self._A_top_index] = False
         self._sparse = sparse
         self._settings: dict = {}  # Clarabel settings by tolerance (first attempt, retry)
+        self._cone_objects = None  # Clarabel's cones, built at the first solve
         self._cache: list[NDArray] = []
         self.statuses: dict[str, int] = {}
 
@@ -195,11 +196,12 @@ class _MuLMI:
                     setattr(settings, k, v)
                 both.append(settings)
             self._settings[tol] = both
-        make = {"psd": clarabel.PSDTriangleConeT, "soc": clarabel.SecondOrderConeT,
-                "nonneg": clarabel.NonnegativeConeT}
-        cones = [make[kind](dim) for kind, dim in self._cones]
+        if self._cone_objects is None:
+            make = {"psd": clarabel.PSDTriangleConeT, "soc": clarabel.SecondOrderConeT,
+                    "nonneg": clarabel.NonnegativeConeT}
+            self._cone_objects = [make[kind](dim) for kind, dim in self._cones]
         for settings in self._settings[tol]:
-            sol = clarabel.DefaultSolver(self._P, self._q, A, self._b, cones, settings).solve()
+            sol = clarabel.DefaultSolver(self._P, self._q, A, self._b, self._cone_objects, settings).solve()
             z = np.asarray(sol.x, dtype=float)
             self.statuses[str(sol.status)] = self.statuses.get(str(sol.status), 0) + 1
             if str(sol.status) in ("Solved", "AlmostSolved") and np.all(np.isfinite(z)):

@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from piezofgm.models.uncertainty import UncertaintyBlock, UncertaintyStructure
+from piezofgm.robustness.cones import _block_cone, _hermitian_basis, _merged_cones, _svec_index
 from piezofgm.synthesis.checks import CLARABEL_RETRY
 
 __all__ = ["mu_upper_bound", "mu_peak_bound", "certifies", "regularize", "structure_of", "optimal_certificate",
@@ -61,110 +62,29 @@ def structure_of(blocks: UncertaintyStructure | Sequence) -> UncertaintyStructur
     return st
 
 
-def _hermitian_basis(blocks: UncertaintyStructure) -> tuple[list[NDArray], list[NDArray], list[tuple[int, NDArray]], list[tuple[int, NDArray]]]:
-    """Real-coefficient bases of the admissible D and G scalings.
-
-    Returns the full-size basis matrices of D and G and, for each, its block
-    index and the local (block-sized) matrix.
-    """
-    n = sum(b.size for b in blocks)
-    Dbasis, Gbasis, Dloc, Gloc = [], [], [], []
-    o = 0
-    for ib, b in enumerate(blocks):
-        r = b.size
-        if b.kind == "complex":
-            local = [np.eye(r, dtype=complex)]
-        else:
-            local = []
-            for i in range(r):
-                E = np.zeros((r, r), dtype=complex)
-                E[i, i] = 1.0
-                local.append(E)
-                for j in range(i + 1, r):
-                    E = np.zeros((r, r), dtype=complex)
-                    E[i, j] = E[j, i] = 1.0
-                    local.append(E)
-                    E = np.zeros((r, r), dtype=complex)
-                    E[i, j] = 1j
-                    E[j, i] = -1j
-                    local.append(E)
-        for E in local:
-            F = np.zeros((n, n), dtype=complex)
-            F[o : o + r, o : o + r] = E
-            Dbasis.append(F)
-            Dloc.append((ib, E))
-            if b.kind == "real":
-                Gbasis.append(F.copy())
-                Gloc.append((ib, E))
-        o += r
-    return Dbasis, Gbasis, Dloc, Gloc
-
-
-def _real_embed(H: NDArray) -> NDArray:
-    """Real symmetric embedding [[Re, -Im], [Im, Re]] of a Hermitian matrix."""
-    return np.block([[H.real, -H.imag], [H.imag, H.real]])
-
-
 #: Clarabel settings of the scaling LMIs: the block-diagonal scaling constraints
-#: are kept whole (no chordal splitting into many small cones), and moderate
-#: tolerances suffice because every certificate is verified independently; one
+#: are kept whole (no chordal splitting into many small cones); loose tolerances
+#: and no iterative refinement of the KKT solves, because every certificate is
+#: verified independently (:meth:`_MuLMI._check`), so the solver's accuracy only
+#: decides which scalings are tried, never what is proven (a tolerance of 1e-7
+#: left a third of the solves ``AlmostSolved`` and cost twice the time); one
 #: thread (the LMIs are small, and pipeline jobs run in parallel).
 _CLARABEL_OPTIONS = {
     "verbose": False,
     "chordal_decomposition_enable": False,
     "max_threads": 1,
-    "tol_gap_abs": 1e-7,
-    "tol_gap_rel": 1e-7,
-    "tol_feas": 1e-7,
+    "tol_gap_abs": 1e-5,
+    "tol_gap_rel": 1e-5,
+    "tol_feas": 1e-5,
+    "iterative_refinement_enable": False,
 }
 
-#: A solution whose largest eigenvalue ``t`` is within this fraction of the largest
-#: scaling coefficient of 0 did not decide feasibility: it is solved again at
-#: ``_TIGHT_TOL`` (scalings near the bound make the LMI badly scaled).
-_INCONCLUSIVE = 1e-7
-_TIGHT_TOL = 1e-10
-
-
-def _svec_index(n: int) -> tuple[NDArray, NDArray, NDArray]:
-    """Rows, columns and weights of Clarabel's vectorised PSD triangle of an ``n x n`` matrix.
-
-    The upper triangle column by column, off-diagonal entries scaled by
-    ``sqrt(2)`` (so that the inner product of two vectors is the trace inner
-    product of the matrices).
-    """
-    jj, ii = np.triu_indices(n)[::-1]
-    order = np.lexsort((ii, jj))
-    ii, jj = ii[order], jj[order]
-    return ii, jj, np.where(ii == jj, 1.0, np.sqrt(2.0))
-
-
-def _block_cone(r: int):
-    """The cone of ``H >= 0`` for a Hermitian ``r x r`` matrix, and the map from ``H`` to its rows.
-
-    ``r = 1``: the real number ``H`` itself (nonnegative cone); ``r = 2``:
-    ``(H_00 + H_11, H_00 - H_11, 2 Re H_01, 2 Im H_01)`` in the second-order
-    cone (``H >= 0`` iff its trace bounds the norm of the rest, i.e. both
-    eigenvalues are >= 0); larger: the vectorised real embedding in the
-    semidefinite triangle cone.
-    """
-    if r == 1:
-        return "nonneg", lambda H: np.array([np.real(H[0, 0])])
-    if r == 2:
-        return "soc", lambda H: np.real(np.array([H[0, 0] + H[1, 1], H[0, 0] - H[1, 1],
-                                                  2.0 * H[0, 1].real, 2.0 * H[0, 1].imag]))
-    ii, jj, wt = _svec_index(2 * r)
-    return "psd", lambda H: _real_embed(np.asarray(H, dtype=complex))[ii, jj] * wt
-
-
-def _merged_cones(cones: list[tuple[str, int]]) -> list[tuple[str, int]]:
-    """Adjacent nonnegative cones joined into one (Clarabel's cones in order)."""
-    out: list[tuple[str, int]] = []
-    for kind, dim in cones:
-        if out and kind == "nonneg" and out[-1][0] == "nonneg":
-            out[-1] = ("nonneg", out[-1][1] + dim)
-        else:
-            out.append((kind, dim))
-    return out
+#: A solution that does not verify, with its largest eigenvalue ``t`` within this
+#: fraction of the largest scaling coefficient of 0 (the solver's tolerance), did
+#: not decide feasibility: the LMI is solved again in units of ``beta^2``
+#: (:meth:`_MuLMI.unit`).
+_INCONCLUSIVE = 1e-5
+_TIGHT_TOL = 1e-8
 
 
 class _MuLMI:
@@ -223,39 +143,107 @@ class _MuLMI:
         self._q = np.zeros(nz)
         self._q[-1] = 1.0
         self._P = sparse.csc_matrix((nz, nz))
+        # A = [top; fixed] as CSC with the top block's structural nonzeros (those of a generic M; e.g.
+        # the real embedding's (i, n + i) entries are 0 for every M): a solve only writes their values
+        rng = np.random.default_rng(0)
+        generic = rng.standard_normal((self.n, self.n)) + 1j * rng.standard_normal((self.n, self.n))
+        F = self.coefficient_matrices(generic, 0.5)
+        top = np.hstack([F[:, ii, jj].T * wt[:, None], -self._t_col])
+        A = sparse.csc_matrix(np.vstack([top, self._A_fixed]))
+        A.sort_indices()
+        cols = np.repeat(np.arange(nz), np.diff(A.indptr))
+        top = A.indices < m0
+        self._A_template = A
+        self._A_top = np.flatnonzero(top)                  # where the top block sits in A.data
+        self._A_top_index = (A.indices[top], cols[top])    # its (row, column) in the top block
+        self._A_top_zero = np.ones((m0, nz), dtype=bool)  # entries of the top block left out
+        self._A_top_zero[self._A_top_index] = False
         self._sparse = sparse
+        self._settings: dict = {}  # Clarabel settings by tolerance (first attempt, retry)
+        self._cone_objects = None  # Clarabel's cones, built at the first solve
         self._cache: list[NDArray] = []
         self.statuses: dict[str, int] = {}
 
-    def _solve(self, M: NDArray, beta: float, tol: float | None = None) -> tuple[NDArray | None, float]:
+    def _solve(self, M: NDArray, beta: float, tol: float | None = None,
+               scaled: bool = False) -> tuple[NDArray | None, float]:
         """Coefficients ``x`` minimising the largest eigenvalue ``t`` of the LMI at ``(M, beta)``, and ``t``.
 
         ``(None, nan)`` on a solver failure, after one retry with
         :data:`~piezofgm.synthesis.checks.CLARABEL_RETRY` (the problem is always
-        feasible: ``t`` is free); ``tol`` overrides the tolerances.
+        feasible: ``t`` is free); ``tol`` overrides the tolerances (below 1e-6
+        with iterative refinement); ``scaled``: the cone program in units of
+        :meth:`unit` (``t`` is returned in the LMI's own).
         """
         import clarabel
 
         ii, jj, wt = self._sv
-        F = self.coefficient_matrices(M, beta)  # (nd + ng, N, N)
+        unit = self.unit(beta) if scaled else 1.0
+        F = self.coefficient_matrices(M, beta) / unit  # (nd + ng, N, N)
         top = np.hstack([F[:, ii, jj].T * wt[:, None], -self._t_col])  # s = t svec(I) - sum_k x_k svec(F_k)
-        A = self._sparse.csc_matrix(np.vstack([top, self._A_fixed]))
-        opts = dict(_CLARABEL_OPTIONS)
-        if tol is not None:
-            opts.update(tol_gap_abs=tol, tol_gap_rel=tol, tol_feas=tol)
-        make = {"psd": clarabel.PSDTriangleConeT, "soc": clarabel.SecondOrderConeT,
-                "nonneg": clarabel.NonnegativeConeT}
-        cones = [make[kind](dim) for kind, dim in self._cones]
-        for attempt in (opts, {**opts, **CLARABEL_RETRY}):
-            settings = clarabel.DefaultSettings()
-            for k, v in attempt.items():
-                setattr(settings, k, v)
-            sol = clarabel.DefaultSolver(self._P, self._q, A, self._b, cones, settings).solve()
+        if np.any(top[self._A_top_zero]):  # not generic after all
+            A = self._sparse.csc_matrix(np.vstack([top, self._A_fixed]))
+        else:
+            A = self._A_template.copy()
+            A.data[self._A_top] = top[self._A_top_index]
+        if tol not in self._settings:
+            opts = dict(_CLARABEL_OPTIONS)
+            if tol is not None:
+                opts.update(tol_gap_abs=tol, tol_gap_rel=tol, tol_feas=tol, iterative_refinement_enable=tol < 1e-6)
+            both = []
+            for attempt in (opts, {**opts, **CLARABEL_RETRY, "iterative_refinement_enable": True}):
+                settings = clarabel.DefaultSettings()
+                for k, v in attempt.items():
+                    setattr(settings, k, v)
+                both.append(settings)
+            self._settings[tol] = both
+        if self._cone_objects is None:
+            make = {"psd": clarabel.PSDTriangleConeT, "soc": clarabel.SecondOrderConeT,
+                    "nonneg": clarabel.NonnegativeConeT}
+            self._cone_objects = [make[kind](dim) for kind, dim in self._cones]
+        for settings in self._settings[tol]:
+            sol = clarabel.DefaultSolver(self._P, self._q, A, self._b, self._cone_objects, settings).solve()
             z = np.asarray(sol.x, dtype=float)
             self.statuses[str(sol.status)] = self.statuses.get(str(sol.status), 0) + 1
             if str(sol.status) in ("Solved", "AlmostSolved") and np.all(np.isfinite(z)):
-                return z[:-1], float(z[-1])
+                return z[:-1], float(z[-1]) * unit
         return None, np.nan
+
+    @staticmethod
+    def unit(beta: float) -> float:
+        """The scale of ``t`` in the second solve of an undecided LMI at ``beta`` (``M`` of norm 1): ``beta^2``.
+
+        Where ``mu`` is far below ``sigma_max`` (real blocks; the ``G`` terms
+        cancel most of ``M^H D M``) the eigenvalues that decide feasibility
+        are of the order of ``beta^2 D``; in units of 1 they can sit at the
+        solver's tolerance. Dividing the LMI by ``beta^2`` (at least 1e-4)
+        measures them against ``beta^2 D`` (the same scalings, another
+        scaling of the program): in the paper case's margins it decides
+        the LMIs at the peak that the first solve leaves open, whereas for
+        other matrices (rank one, ``mu / sigma_max`` about 1e-3) it is the
+        worse of the two, which is why it is only the second.
+        """
+        return max(float(beta) ** 2, 1e-4)
+
+    def _inconclusive(self, M: NDArray, beta: float, x: NDArray | None, t: float, unit: float = 1.0) -> bool:
+        """A solution that does not verify with ``t`` (in units of ``unit``) within :data:`_INCONCLUSIVE` of 0."""
+        return (x is not None and not self._check(M, beta, x)
+                and abs(t) <= _INCONCLUSIVE * unit * np.abs(x).max())
+
+    def _decide(self, M: NDArray, beta: float) -> tuple[NDArray | None, float]:
+        """The LMI in units of :meth:`unit`; if that fails or is inconclusive, in units of 1 (kept if it
+        verifies); if one of the two failed, once more in units of 1 at :data:`_TIGHT_TOL`."""
+        x, t = self._solve(M, beta, scaled=True)
+        if x is None or self._inconclusive(M, beta, x, t):
+            x2, t2 = self._solve(M, beta)
+            if x2 is not None and self._check(M, beta, x2):
+                return x2, t2
+            if x is None or x2 is None:
+                x3, t3 = self._solve(M, beta, tol=_TIGHT_TOL)
+                if x3 is not None:
+                    return x3, t3
+            if x is None:
+                return x2, t2
+        return x, t
 
     def coefficient_matrices(self, M: NDArray, beta: float) -> NDArray:
         """Real embeddings ``F_k`` of the LMI's coefficients at ``(M, beta)``, shape ``(nd + ng, N, N)``.
@@ -274,8 +262,7 @@ class _MuLMI:
 
     def _check(self, M: NDArray, beta: float, x: NDArray) -> bool:
         """Independent check: the Hermitian LMI with scalings ``x`` is negative definite."""
-        D = sum(x[k] * self.Db[k] for k in range(self.nd))
-        G = sum(x[self.nd + k] * self.Gb[k] for k in range(self.ng)) if self.ng else np.zeros_like(M)
+        D, G = self.scalings(x)
         Mh = M.conj().T
         H = Mh @ D @ M + 1j * (G @ M - Mh @ G) - beta**2 * D
         H = 0.5 * (H + H.conj().T)
@@ -308,16 +295,18 @@ class _MuLMI:
 
     def scalings(self, x: NDArray, scale: float = 1.0) -> tuple[NDArray, NDArray]:
         """``(D, G)`` of coefficients ``x`` found for ``M / scale`` (the certificate of ``M``)."""
-        D = sum(x[k] * self.Db[k] for k in range(self.nd))
-        G = (scale * sum(x[self.nd + k] * self.Gb[k] for k in range(self.ng)) if self.ng
-             else np.zeros_like(self.Db[0]))
+        D = np.tensordot(x[: self.nd], self._Dst, axes=1)
+        G = scale * np.tensordot(x[self.nd : self.nd + self.ng], self._Gst, axes=1)
         return D, G
 
     def certified(self, M: NDArray, beta: float) -> tuple[bool, tuple[NDArray, NDArray] | None]:
         """True only if a scaling certificate at ``beta`` verifies numerically.
 
-        Cheap candidates are tried first (the last certificates found, a
-        balanced diagonal D with G = 0); then the LMI is solved. The
+        Cheap candidates are tried first (the last certificates found and,
+        for a structure of complex blocks only, a balanced diagonal D); then
+        the LMI is solved (with real blocks a D-only scaling certifies where
+        the complex bound is below ``beta``, which the bisections of real mu
+        hardly ask: none of 328 in the paper case's margins at n = 2). The
         certificate ``(D, G)`` returned is the one of ``M`` itself (not of a
         normalised copy), to be checked at other frequencies by
         :func:`certifies`. If the LMI solution does not certify ``beta``, it
@@ -332,13 +321,11 @@ class _MuLMI:
                 return True, DG
         Mn = M / scale
         bn = beta / scale
-        xb = self._balanced(Mn)
-        if self._check(Mn, bn, xb):
-            return True, self.scalings(xb, scale)
-        x, t = self._solve(Mn, bn)
-        if x is not None and not self._check(Mn, bn, x) and abs(t) <= _INCONCLUSIVE * np.abs(x).max():
-            # t within the solver's accuracy of 0 (relative to the scalings' size): decide at tight tolerances
-            x, t = self._solve(Mn, bn, tol=_TIGHT_TOL)
+        if self.ng == 0:  # with real blocks a D-only scaling hardly ever certifies (G does the work)
+            xb = self._balanced(Mn)
+            if self._check(Mn, bn, xb):
+                return True, self.scalings(xb, scale)
+        x, t = self._decide(Mn, bn)
         if x is None:
             return False, None
         DG = self.scalings(x, scale)
@@ -359,9 +346,7 @@ class _MuLMI:
         if scale == 0:
             return np.eye(self.n, dtype=complex), np.zeros((self.n, self.n), dtype=complex)
         Mn, bn = M / scale, beta / scale
-        x, t = self._solve(Mn, bn)
-        if x is not None and not self._check(Mn, bn, x) and abs(t) <= _INCONCLUSIVE * np.abs(x).max():
-            x, t = self._solve(Mn, bn, tol=_TIGHT_TOL)
+        x, t = self._decide(Mn, bn)
         if x is not None and self._check(Mn, bn, x):
             return self.scalings(x, scale)
         ok, DG = self.certified(M, beta)  # the optimum did not verify: any certificate will do
@@ -473,14 +458,15 @@ def certifies(Ms: NDArray, beta: float | NDArray, D: NDArray, G: NDArray) -> NDA
     ([True], [False])
     """
     Ms = np.asarray(Ms, dtype=complex)
-    if np.linalg.eigvalsh(0.5 * (D + D.conj().T)).min() <= 0:
+    ev = np.linalg.eigvalsh(0.5 * (D + D.conj().T))
+    if ev.min() <= 0:
         return np.zeros(Ms.shape[0], dtype=bool)
     Mh = np.conj(np.swapaxes(Ms, -1, -2))
     b2 = np.asarray(beta, dtype=float) ** 2
     H = Mh @ D @ Ms + 1j * (G @ Ms - Mh @ G) - np.reshape(b2, (-1, 1, 1)) * D
     H = 0.5 * (H + np.conj(np.swapaxes(H, -1, -2)))
     # strictly negative beyond rounding (relative to the scale of the terms)
-    tol = 1e-10 * b2 * np.linalg.norm(D, 2)
+    tol = 1e-10 * b2 * ev.max()  # |D|_2 of the positive definite D
     return np.linalg.eigvalsh(H).max(axis=-1) < -tol
 
 

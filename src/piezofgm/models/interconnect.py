@@ -30,6 +30,7 @@ __all__ = [
     "lower_lft_data",
     "lower_lft",
     "upper_lft_data",
+    "upper_lft_state_matrices",
     "upper_lft",
 ]
 
@@ -265,6 +266,51 @@ def upper_lft_data(
     lead = Dl.shape[:-2]
     return lower_lft_data(A, Bp, Cp, Dp, np.zeros(lead + (0, 0)), np.zeros(lead + (0, q)),
                           np.zeros(lead + (q, 0)), Dl, q, q)
+
+
+def upper_lft_state_matrices(A: NDArray, B1: NDArray, C1: NDArray, D11: NDArray, deltas: NDArray,
+                             d11_norm: float | None = None) -> NDArray:
+    """State matrices ``A + B1 (I - Delta D11)^-1 Delta C1`` of ``F_u(M, Delta)`` for a batch of
+    diagonal ``Delta = diag(deltas[s])``: the state matrix of :func:`upper_lft_data`, without its
+    general-purpose bookkeeping (a destabilising search evaluates thousands).
+
+    Parameters
+    ----------
+    A, B1, C1, D11 : ndarray
+        ``M``'s state matrix and its uncertainty channels (``B1``: ``(n, q)``, ``C1``: ``(q, n)``).
+    deltas : ndarray, shape (S, q)
+        The diagonal of each ``Delta``.
+    d11_norm : float, optional
+        ``||D11||_2`` if known.
+
+    Returns
+    -------
+    ndarray, shape (S, n, n)
+
+    Raises
+    ------
+    IllPosedLoopError
+        If ``I - Delta D11`` is singular for a sample. With ``max|delta| ||D11|| <= 0.99``
+        the singular values of ``I - Delta D11`` lie in ``[0.01, 1.99]`` and the loop is
+        well-posed; only the other samples are checked.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> upper_lft_state_matrices(np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]]),
+    ...                          np.array([[0.5]]), np.array([[1.0], [-1.0]]))[:, 0, 0].round(4).tolist()
+    [1.0, -1.6667]
+    """
+    vals = np.atleast_2d(np.asarray(deltas, dtype=float))
+    q = vals.shape[1]
+    Dl = vals[:, :, None] * np.eye(q)[None]
+    DkD22 = vals[:, :, None] * D11[None]  # Delta D11 (Delta diagonal)
+    E = np.eye(q) - DkD22
+    nrm = np.linalg.norm(D11, 2) if d11_norm is None else float(d11_norm)
+    doubt = np.flatnonzero(np.abs(vals).max(axis=1, initial=0.0) * nrm > 0.99) if q else []
+    if len(doubt) and np.any(DkD22[doubt]):
+        _check_well_posed(E[doubt], DkD22[doubt], (len(doubt),))
+    return A + (B1 @ np.linalg.solve(E, Dl)) @ C1
 
 
 def upper_lft(

@@ -45,7 +45,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from piezofgm.models import simulation
-from piezofgm.models.interconnect import _check_well_posed, lower_lft_data
+from piezofgm.models.interconnect import lower_lft_data, upper_lft_state_matrices
 from piezofgm.models.statespace import feedback_plant_data, model_matrices
 from piezofgm.models.uncertainty import UncertaintyStructure
 from piezofgm.robustness.axis import certify_level, pole_residue_form
@@ -197,24 +197,10 @@ def _closed_state_matrices(A: NDArray, B1: NDArray, C1: NDArray, D11: NDArray,
                            d11_norm: float | None = None) -> NDArray:
     """State matrices of ``F_u`` for a batch of per-block real deltas ``(S, nblocks)``.
 
-    ``A + B1 (I - Delta D11)^-1 Delta C1`` (the formula of
-    :func:`~piezofgm.models.interconnect.upper_lft_data`, with its
-    well-posedness check, without its general-purpose bookkeeping: the
-    destabilising search calls this thousands of times; ``d11_norm``: ``|D11|_2``
-    if known).
+    (:func:`~piezofgm.models.interconnect.upper_lft_state_matrices`; ``d11_norm``:
+    ``|D11|_2`` if known).
     """
-    vals = structure.channel_values(np.atleast_2d(deltas))
-    q = vals.shape[1]
-    Dl = vals[:, :, None] * np.eye(q)[None]
-    DkD22 = vals[:, :, None] * D11[None]  # Delta D11 (Delta diagonal)
-    E = np.eye(q) - DkD22
-    # |Delta D11| <= max|delta| |D11| = r: for r <= 0.99 the singular values of E lie in [1 - r, 1 + r]
-    # (condition number <= 199, smallest >= 0.01), which passes the check; the others are checked
-    nrm = np.linalg.norm(D11, 2) if d11_norm is None else float(d11_norm)
-    doubt = np.flatnonzero(np.abs(vals).max(axis=1, initial=0.0) * nrm > 0.99) if q else []
-    if len(doubt) and np.any(DkD22[doubt]):
-        _check_well_posed(E[doubt], DkD22[doubt], (len(doubt),))
-    return A + (B1 @ np.linalg.solve(E, Dl)) @ C1
+    return upper_lft_state_matrices(A, B1, C1, D11, structure.channel_values(np.atleast_2d(deltas)), d11_norm)
 
 
 def _coupling_blocks(A: NDArray, B1: NDArray, C1: NDArray) -> list[NDArray[np.intp]]:

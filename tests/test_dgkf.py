@@ -16,7 +16,7 @@ import control
 import numpy as np
 import pytest
 import scipy.linalg as sla
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -62,6 +62,9 @@ def as_plant(data):
 
 @settings(max_examples=15, deadline=None)
 @given(st.integers(0, 10_000))
+# seed 1057: an unstable mode nearly uncontrollable and unobservable, optimum near 1e6 (the
+# doubling of the initial guess stopped at 2^19 and no level was found)
+@example(1057)
 def test_central_controller_reaches_its_level(seed):
     data = random_regular(seed)
     sol = dgkf.optimal_level(data, 1.0)

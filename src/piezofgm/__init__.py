@@ -36,6 +36,7 @@ synthesis.dgkf           two-Riccati (DGKF) conditions and the central controlle
 synthesis.lqr            LQR and LQG designs on the modal model
 robustness.montecarlo    sampled modal and material perturbations of the closed loops
 robustness.mu            certified upper bounds of the structured singular value
+robustness.cones         the cones of the D-G scaling LMIs, as Clarabel takes them
 robustness.axis          a mu upper bound proven at every frequency (interval certificates)
 robustness.margins       guaranteed stability margins and destabilising searches
 io.artifacts             atomic writing of NetCDF, tables and figures with provenance

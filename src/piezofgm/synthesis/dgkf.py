@@ -214,7 +214,8 @@ def riccati_solutions(data: Blocks, gamma: float) -> RiccatiSolution | None:
     return RiccatiSolution(float(gamma), X, Y)
 
 
-def optimal_level(data: Blocks, hi: float, rtol: float = 1e-4, max_steps: int = 60) -> RiccatiSolution | None:
+def optimal_level(data: Blocks, hi: float, rtol: float = 1e-4, max_steps: int = 60,
+                  max_doublings: int = 64) -> RiccatiSolution | None:
     """Smallest level with solvable DGKF conditions, by bisection.
 
     Parameters
@@ -222,11 +223,16 @@ def optimal_level(data: Blocks, hi: float, rtol: float = 1e-4, max_steps: int = 
     data : tuple of ndarray
         Regular problem blocks with ``D11 = 0``.
     hi : float
-        Initial guess of a feasible level; it is increased until feasible.
+        Initial guess of a feasible level; it is doubled until feasible (at most
+        ``max_doublings`` times).
     rtol : float, optional
         Relative width of the final bracket (default 1e-4).
     max_steps : int, optional
-        Maximum number of Riccati pairs solved.
+        Maximum number of Riccati pairs solved once a feasible level is known.
+    max_doublings : int, optional
+        Maximum number of doublings of ``hi`` (default 64: a nearly
+        uncontrollable unstable mode can put the optimum six orders of
+        magnitude above the guess).
 
     Returns
     -------
@@ -234,15 +240,15 @@ def optimal_level(data: Blocks, hi: float, rtol: float = 1e-4, max_steps: int = 
         The solution at the upper end of the final bracket, or None if no
         feasible level was found.
     """
-    steps = 0
     sol = riccati_solutions(data, hi)
-    steps += 1
+    doublings = 0
     while sol is None:
-        hi *= 2.0
-        if steps >= 20:
+        if doublings >= max_doublings:
             return None
+        hi *= 2.0
         sol = riccati_solutions(data, hi)
-        steps += 1
+        doublings += 1
+    steps = 0
     lo = hi / 2.0
     while steps < max_steps:
         low_sol = riccati_solutions(data, lo)
